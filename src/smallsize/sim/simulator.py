@@ -1,0 +1,288 @@
+"""The embedded simulator: physics, emulated vision and radio, and the auto-referee in one object.
+
+    sim = Simulator(FieldGeometry.division_b(), blue=6, yellow=6, seed=1, realism="realistic")
+    out = sim.step({BLUE: [RobotCommand(0, forward=1.0)]})
+    out.vision     # SSL_WrapperPacket list due this frame (detections, sometimes geometry)
+    out.referee    # the Referee message of this frame (None without an auto-referee)
+    sim.truth()    # exact state, for tests and benchmarks only
+
+Deterministic: the same seed and the same commands give the same run.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from smallsize.geom import FieldGeometry
+from smallsize.geom.field import BallModel, ChipModel
+from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
+from smallsize.proto import ssl_vision_wrapper_pb2 as wrapper_pb2
+from smallsize.sim import ball_ground as bg
+from smallsize.sim.drive import ramp_origin, servo_targets
+from smallsize.sim.physics import KickOrder, Physics
+from smallsize.sim.radio import RadioLink
+from smallsize.sim.realism import Realism, realism_preset
+from smallsize.sim.robot_spec import RobotSpec
+from smallsize.sim.truth import BLUE, YELLOW, SimTruth
+from smallsize.sim.vision import VisionEmulator
+from smallsize.sim.world import BALL_MASS, BALL_RADIUS, compile_world, team_slots
+from smallsize.world.command import RobotCommand
+
+log = logging.getLogger(__name__)
+
+TeamSetup = int | RobotSpec | list[RobotSpec]
+
+
+@dataclass(frozen=True)
+class StepResult:
+    t: float
+    vision: list[wrapper_pb2.SSL_WrapperPacket]
+    referee: referee_pb2.Referee | None
+    events: list
+    truth: SimTruth
+
+
+def _specs(setup: TeamSetup) -> list[RobotSpec]:
+    if isinstance(setup, RobotSpec):
+        return [setup] * 11
+    if isinstance(setup, int):
+        if not 0 <= setup <= 16:
+            raise ValueError(f"a team has 0..16 robots, not {setup}")
+        return [RobotSpec()] * setup
+    return list(setup)
+
+
+def declared_field(field: FieldGeometry, ground: bg.BallGroundParams) -> FieldGeometry:
+    """The field with the ball models this simulator's physics actually follows."""
+    # A solid sphere (I = 2/5 m r^2) stops slipping at v0 / (1 + 2/5) = 5/7 v0.
+    k_switch = 1.0 / (1.0 + 0.4)
+    return replace(
+        field,
+        ball_model=BallModel(
+            acc_slide=-ground.acc_slide, acc_roll=-ground.acc_roll, k_switch=k_switch
+        ),
+        chip_model=ChipModel(
+            damping_xy_first_hop=ground.damping_xy_first_hop,
+            damping_xy_other_hops=ground.damping_xy_other_hops,
+            damping_z=ground.damping_z,
+        ),
+    )
+
+
+class Simulator:
+    """A match world. Teams are YELLOW (1) and BLUE (2); robots are addressed by (team, id)."""
+
+    def __init__(
+        self,
+        field: FieldGeometry | None = None,
+        blue: TeamSetup = 11,
+        yellow: TeamSetup = 11,
+        seed: int = 0,
+        realism: str | Realism = "perfect",
+        *,
+        referee: RefereeConfig | None = None,  # noqa: F821
+        auto_referee: bool = True,
+        frame_rate: float = 60.0,
+        timestep: float = 1.0 / 360.0,
+        ground: bg.BallGroundParams | None = None,
+    ) -> None:
+        if frame_rate not in (60.0, 75.0):
+            raise ValueError("SSL-Vision runs at 60 Hz or 75 Hz")
+        self.ground = ground or bg.BallGroundParams()
+        self.field = declared_field(field or FieldGeometry.division_a(), self.ground)
+        self.realism = realism if isinstance(realism, Realism) else realism_preset(realism)
+        self.rng = np.random.default_rng(seed)
+        yellow_specs, blue_specs = _specs(yellow), _specs(blue)
+        self.slots = team_slots(yellow_specs, blue_specs)
+        model, data = compile_world(self.field, self.slots, timestep)
+        wall = (
+            self.field.half_length + self.field.boundary_width_goal_line,
+            self.field.half_width + self.field.boundary_width,
+        )
+        self.physics = Physics(model, data, self.slots, 1.0 / frame_rate, self.ground, wall)
+        self.frame_dt = self.physics.frame_dt
+        self.vision = VisionEmulator(self.field, self.realism, self.rng, self.frame_dt)
+        self.radio = RadioLink(
+            len(self.slots), self.realism.radio_latency, self.realism.radio_loss_prob, self.rng
+        )
+        self._index = {(s.team, s.robot_id): i for i, s in enumerate(self.slots)}
+        self._limits = np.array(
+            [
+                [
+                    s.spec.max_speed,
+                    s.spec.max_angular_speed,
+                    s.spec.acc_forward,
+                    s.spec.acc_sideways,
+                    s.spec.brake_forward,
+                    s.spec.brake_sideways,
+                    s.spec.acc_angular,
+                    0.0,
+                ]
+                for s in self.slots
+            ]
+        ).reshape(-1, 8)
+        self.present = np.zeros(len(self.slots), bool)
+        self._setpoint = np.zeros((len(self.slots), 3))  # servo ramps, world vx, vy, omega
+        self.frame = 0
+        self.t = 0.0
+        self.rejected_commands = 0
+        if auto_referee:
+            from smallsize.sim.referee import AutoReferee, RefereeConfig
+
+            cfg = referee or RefereeConfig(division="B" if self.field.field_length < 10 else "A")
+            self.referee = AutoReferee(self.field, cfg)
+            blue_positive = cfg.blue_team_on_positive_half
+        else:
+            self.referee = None
+            blue_positive = True
+        self._place_start_formation(blue_positive)
+        self._last_truth = self._make_truth((), (), np.zeros(len(self.slots), bool))
+
+    # --- setup --------------------------------------------------------------------------
+    def _place_start_formation(self, blue_on_positive: bool) -> None:
+        """Each team spread over its own half, facing the other goal."""
+        for team in (YELLOW, BLUE):
+            rows = [i for i, s in enumerate(self.slots) if s.team == team]
+            side = 1.0 if (team == BLUE) == blue_on_positive else -1.0
+            for k, i in enumerate(rows):
+                col, row = divmod(k, 4)
+                x = side * (0.8 + 0.9 * col)
+                y = (row - 1.5) * min(0.9, self.field.field_width / 5)
+                self.teleport_robot(
+                    self.slots[i].team, self.slots[i].robot_id, (x, y), math.pi if side > 0 else 0.0
+                )
+
+    def robot_slot(self, team: int, robot_id: int) -> int:
+        try:
+            return self._index[(team, robot_id)]
+        except KeyError:
+            raise KeyError(f"no robot {robot_id} in team {team}") from None
+
+    def teleport_ball(self, pos, vel=(0.0, 0.0, 0.0)) -> None:
+        self.physics.set_ball(pos, vel, spin_rolling=True)
+
+    def teleport_robot(
+        self,
+        team: int,
+        robot_id: int,
+        pos,
+        heading: float = 0.0,
+        vel=(0.0, 0.0),
+        omega: float = 0.0,
+        present: bool = True,
+    ) -> None:
+        i = self.robot_slot(team, robot_id)
+        self.present[i] = present
+        if not present:
+            wall_y = self.field.half_width + self.field.boundary_width
+            pos = (-self.field.half_length + 0.3 * i, wall_y + 0.6)
+            vel, omega = (0.0, 0.0), 0.0
+        self.physics.set_robot(i, pos, heading, vel, omega)
+
+    def kick_ball(self, speed: float, direction: float, angle_deg: float = 0.0) -> None:
+        """Give the resting ball a kick's velocity directly (tests of the ball model)."""
+        pos, _ = self.physics.ball_state()
+        a = math.radians(angle_deg)
+        vel = (
+            speed * math.cos(a) * math.cos(direction),
+            speed * math.cos(a) * math.sin(direction),
+            speed * math.sin(a),
+        )
+        self.physics.set_ball(pos, vel, spin_rolling=False)
+
+    def geometry(self):
+        """The SSL_GeometryData this simulator sends (field, cameras, declared ball models)."""
+        return self.vision._geometry
+
+    # --- the frame ----------------------------------------------------------------------
+    def step(self, commands: Mapping[int, Iterable[RobotCommand]] | None = None) -> StepResult:
+        """Advance one vision frame with these commands; return what the frame produced."""
+        for team, cmds in (commands or {}).items():
+            for cmd in cmds:
+                slot = self._index.get((team, cmd.robot_id))
+                if slot is None or not cmd.is_finite():
+                    # A command for a robot that does not exist or with NaN: drop, never apply.
+                    self.rejected_commands += 1
+                    log.debug("rejected command %r for team %s", cmd, team)
+                    continue
+                self.radio.send(self.t, slot, cmd)
+        active = self.radio.deliver(self.t)
+        n = len(self.slots)
+        local = np.zeros((n, 3))
+        dribbler = np.zeros(n, bool)
+        kicks: dict[int, KickOrder] = {}
+        for i, cmd in enumerate(active):
+            if cmd is None or not self.present[i]:
+                continue
+            spec = self.slots[i].spec
+            local[i] = (cmd.forward, cmd.left, cmd.angular)
+            dribbler[i] = cmd.dribbler_rpm >= spec.dribbler_min_rpm
+            if cmd.kick_speed > 0:
+                chip = cmd.kick_angle_deg > 0
+                cap = spec.max_chip_speed if chip else spec.max_kick_speed
+                kicks[i] = KickOrder(
+                    min(cmd.kick_speed, cap), math.radians(min(cmd.kick_angle_deg, 80.0))
+                )
+        pos, heading, vel, omega = self.physics.robot_state()
+        origin = ramp_origin(
+            self._setpoint, np.column_stack([vel, omega]), self._limits, self.frame_dt
+        )
+        targets = servo_targets(
+            local, heading, origin[:, :2], origin[:, 2], self._limits, self.frame_dt
+        )
+        targets[~self.present] = 0.0
+        self._setpoint = targets
+        touches, crashes, dribbling = self.physics.step_frame(targets, dribbler, kicks)
+        self.frame += 1
+        self.t = self.frame * self.frame_dt
+        truth = self._make_truth(touches, crashes, dribbling)
+        ref_msg, events = None, []
+        if self.referee is not None:
+            update = self.referee.update(truth)
+            ref_msg, events = update.message, list(update.new_events)
+            if update.ball_teleport is not None:
+                self.teleport_ball((*update.ball_teleport, BALL_RADIUS))
+                truth = self._make_truth(touches, crashes, dribbling)
+        self._last_truth = truth
+        rows = np.flatnonzero(self.present)
+        packets = self.vision.frame(
+            self.t,
+            truth.ball_pos,
+            True,
+            truth.robot_team[rows],
+            truth.robot_id[rows],
+            truth.robot_pos[rows],
+            truth.robot_heading[rows],
+        )
+        return StepResult(self.t, packets, ref_msg, events, truth)
+
+    def truth(self) -> SimTruth:
+        return self._last_truth
+
+    def _make_truth(self, touches, crashes, dribbling) -> SimTruth:
+        pos, heading, vel, omega = self.physics.robot_state()
+        bpos, bvel = self.physics.ball_state()
+        return SimTruth(
+            t=self.t,
+            frame=self.frame,
+            ball_pos=bpos,
+            ball_vel=bvel,
+            robot_team=np.array([s.team for s in self.slots], int),
+            robot_id=np.array([s.robot_id for s in self.slots], int),
+            robot_present=self.present.copy(),
+            robot_pos=pos,
+            robot_heading=heading,
+            robot_vel=vel,
+            robot_omega=omega,
+            robot_dribbling=np.asarray(dribbling, bool),
+            touches=tuple(touches),
+            crashes=tuple(crashes),
+        )
+
+
+__all__ = ["BALL_MASS", "BLUE", "YELLOW", "Simulator", "StepResult", "declared_field"]

@@ -1,0 +1,1 @@
+"""World state and the frames passed between layers."""

@@ -1,60 +1,81 @@
-"""The robot's low-level controller: local velocity command -> servo target within the spec."""
+"""The robot's low-level controller: local velocity command -> servo target within the spec.
+
+Like robot firmware, it ramps a velocity setpoint toward the command within the acceleration
+limits (per robot axis, braking limits where the change slows the robot down) and hands the
+setpoint to the wheel servos (here MuJoCo velocity actuators).
+"""
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
+# Columns of the limits array, one row per robot slot.
+LIMIT_COLUMNS = (
+    "max_speed",
+    "max_angular_speed",
+    "acc_forward",
+    "acc_sideways",
+    "brake_forward",
+    "brake_sideways",
+    "acc_angular",
+)
 
-def servo_targets(
-    command_local: np.ndarray,
-    heading: np.ndarray,
-    vel_world: np.ndarray,
-    omega: np.ndarray,
-    limits: np.ndarray,
-    dt: float,
-) -> np.ndarray:
-    """World-frame (vx, vy, omega) targets for the next frame, for N robots at once.
 
-    command_local: (N,3) forward, left, angular. vel_world / omega: the velocity the ramp starts
-    from (the controller's last setpoint, see `ramp_origin`). limits: (N,8) columns max_speed,
-    max_omega, acc_forward, acc_sideways, brake_forward, brake_sideways, acc_angular, (unused).
-    The speed is clipped to max_speed; the change of velocity within one frame is limited per
-    robot axis (forward/sideways), with the braking limit where the change slows the robot down.
+def limits_row(spec) -> tuple[float, ...]:
+    return tuple(float(getattr(spec, name)) for name in LIMIT_COLUMNS)
+
+
+@numba.njit(cache=True)
+def servo_targets(command_local, heading, vel_world, omega, setpoint, limits, dt, present):
+    """World-frame (vx, vy, omega) setpoints for the next frame, for N robots at once.
+
+    command_local (N,3): forward, left, angular. vel_world (N,2) / omega (N,): measured.
+    setpoint (N,3): last frame's setpoint, where the ramp continues from (so servo lag does not
+    slow the acceleration), unless the robot is far off it (blocked, pushed, teleported): then
+    the ramp restarts from the measured velocity. Absent robots get 0.
     """
-    c, s = np.cos(heading), np.sin(heading)
-    cmd = command_local[:, :2].copy()
-    speed = np.hypot(cmd[:, 0], cmd[:, 1])
-    over = speed > limits[:, 0]
-    cmd[over] *= (limits[over, 0] / speed[over])[:, None]
-    # Current velocity in the robot frame.
-    cur = np.stack(
-        [c * vel_world[:, 0] + s * vel_world[:, 1], -s * vel_world[:, 0] + c * vel_world[:, 1]],
-        axis=1,
-    )
-    dv = cmd - cur
-    braking = np.sign(dv) != np.sign(cur)
-    acc = np.where(braking, limits[:, 4:6], limits[:, 2:4]) * dt
-    # Scale the whole change so the per-axis limits hold as an ellipse (direction preserved).
-    ratio = np.sqrt((dv[:, 0] / acc[:, 0]) ** 2 + (dv[:, 1] / acc[:, 1]) ** 2)
-    scale = np.where(ratio > 1.0, 1.0 / np.maximum(ratio, 1e-12), 1.0)
-    new_local = cur + dv * scale[:, None]
-    w_cmd = np.clip(command_local[:, 2], -limits[:, 1], limits[:, 1])
-    dw = np.clip(w_cmd - omega, -limits[:, 6] * dt, limits[:, 6] * dt)
-    out = np.empty((len(heading), 3))
-    out[:, 0] = c * new_local[:, 0] - s * new_local[:, 1]
-    out[:, 1] = s * new_local[:, 0] + c * new_local[:, 1]
-    out[:, 2] = omega + dw
+    n = heading.shape[0]
+    out = np.zeros((n, 3))
+    for i in range(n):
+        if not present[i]:
+            continue
+        max_v, max_w = limits[i, 0], limits[i, 1]
+        acc_f, acc_s, brk_f, brk_s, acc_w = (
+            limits[i, 2],
+            limits[i, 3],
+            limits[i, 4],
+            limits[i, 5],
+            limits[i, 6],
+        )
+        vx, vy, w = setpoint[i, 0], setpoint[i, 1], setpoint[i, 2]
+        tol = 3.0 * dt * acc_f
+        if abs(vx - vel_world[i, 0]) > tol or abs(vy - vel_world[i, 1]) > tol:
+            vx, vy = vel_world[i, 0], vel_world[i, 1]
+        if abs(w - omega[i]) > 3.0 * dt * acc_w:
+            w = omega[i]
+        c, s = math.cos(heading[i]), math.sin(heading[i])
+        # Command, clipped to the top speed, and the current setpoint, both in the robot frame.
+        fx, fy = command_local[i, 0], command_local[i, 1]
+        speed = math.hypot(fx, fy)
+        if speed > max_v:
+            fx *= max_v / speed
+            fy *= max_v / speed
+        cx, cy = c * vx + s * vy, -s * vx + c * vy
+        dx, dy = fx - cx, fy - cy
+        ax = (brk_f if dx * cx < 0 else acc_f) * dt
+        ay = (brk_s if dy * cy < 0 else acc_s) * dt
+        # Scale the whole change so the per-axis limits hold as an ellipse (direction kept).
+        ratio = math.sqrt((dx / ax) ** 2 + (dy / ay) ** 2)
+        if ratio > 1.0:
+            dx /= ratio
+            dy /= ratio
+        nx, ny = cx + dx, cy + dy
+        out[i, 0] = c * nx - s * ny
+        out[i, 1] = s * nx + c * ny
+        wc = min(max(command_local[i, 2], -max_w), max_w)
+        dw = min(max(wc - w, -acc_w * dt), acc_w * dt)
+        out[i, 2] = w + dw
     return out
-
-
-def ramp_origin(
-    setpoint: np.ndarray,
-    actual: np.ndarray,
-    limits: np.ndarray,
-    dt: float,
-) -> np.ndarray:
-    """Where this frame's ramp starts: the last setpoint, as firmware ramps do (so servo lag
-    does not slow the acceleration down), unless the robot is far off it (blocked, pushed,
-    teleported); then the measured velocity."""
-    off = np.abs(setpoint - actual) > 3.0 * dt * limits[:, [2, 2, 6]]
-    return np.where(off, actual, setpoint)

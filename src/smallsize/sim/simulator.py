@@ -23,7 +23,7 @@ from smallsize.geom.field import BallModel, ChipModel
 from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
 from smallsize.proto import ssl_vision_wrapper_pb2 as wrapper_pb2
 from smallsize.sim import ball_ground as bg
-from smallsize.sim.drive import ramp_origin, servo_targets
+from smallsize.sim.drive import limits_row, servo_targets
 from smallsize.sim.physics import KickOrder, Physics
 from smallsize.sim.radio import RadioLink
 from smallsize.sim.realism import Realism, realism_preset
@@ -111,23 +111,14 @@ class Simulator:
             len(self.slots), self.realism.radio_latency, self.realism.radio_loss_prob, self.rng
         )
         self._index = {(s.team, s.robot_id): i for i, s in enumerate(self.slots)}
-        self._limits = np.array(
-            [
-                [
-                    s.spec.max_speed,
-                    s.spec.max_angular_speed,
-                    s.spec.acc_forward,
-                    s.spec.acc_sideways,
-                    s.spec.brake_forward,
-                    s.spec.brake_sideways,
-                    s.spec.acc_angular,
-                    0.0,
-                ]
-                for s in self.slots
-            ]
-        ).reshape(-1, 8)
-        self.present = np.zeros(len(self.slots), bool)
+        self._limits = np.array([limits_row(s.spec) for s in self.slots]).reshape(-1, 7)
+        self.present = self.physics.present  # owned by the physics; read-only here
         self._setpoint = np.zeros((len(self.slots), 3))  # servo ramps, world vx, vy, omega
+        self._slot_team = np.array([s.team for s in self.slots], int)
+        self._slot_id = np.array([s.robot_id for s in self.slots], int)
+        self._slot_team.flags.writeable = False
+        self._slot_id.flags.writeable = False
+        self._drib_min_rpm = np.array([s.spec.dribbler_min_rpm for s in self.slots])
         self.frame = 0
         self.t = 0.0
         self.rejected_commands = 0
@@ -177,12 +168,11 @@ class Simulator:
         present: bool = True,
     ) -> None:
         i = self.robot_slot(team, robot_id)
-        self.present[i] = present
         if not present:
             wall_y = self.field.half_width + self.field.boundary_width
             pos = (-self.field.half_length + 0.3 * i, wall_y + 0.6)
             vel, omega = (0.0, 0.0), 0.0
-        self.physics.set_robot(i, pos, heading, vel, omega)
+        self.physics.set_robot(i, pos, heading, vel, omega, present)
 
     def kick_ball(self, speed: float, direction: float, angle_deg: float = 0.0) -> None:
         """Give the resting ball a kick's velocity directly (tests of the ball model)."""
@@ -202,40 +192,29 @@ class Simulator:
     # --- the frame ----------------------------------------------------------------------
     def step(self, commands: Mapping[int, Iterable[RobotCommand]] | None = None) -> StepResult:
         """Advance one vision frame with these commands; return what the frame produced."""
-        for team, cmds in (commands or {}).items():
-            for cmd in cmds:
-                slot = self._index.get((team, cmd.robot_id))
-                if slot is None or not cmd.is_finite():
-                    # A command for a robot that does not exist or with NaN: drop, never apply.
-                    self.rejected_commands += 1
-                    log.debug("rejected command %r for team %s", cmd, team)
-                    continue
-                self.radio.send(self.t, slot, cmd)
-        active = self.radio.deliver(self.t)
-        n = len(self.slots)
-        local = np.zeros((n, 3))
-        dribbler = np.zeros(n, bool)
+        slots, rows = self._pack_commands(commands)
+        self.radio.send(self.t, slots, rows)
+        active, _ = self.radio.deliver(self.t)
+        active[~self.present] = 0.0
+        local = active[:, :3]
+        dribbler = active[:, 5] >= self._drib_min_rpm
         kicks: dict[int, KickOrder] = {}
-        for i, cmd in enumerate(active):
-            if cmd is None or not self.present[i]:
-                continue
+        for i in np.flatnonzero(active[:, 3] > 0):
             spec = self.slots[i].spec
-            local[i] = (cmd.forward, cmd.left, cmd.angular)
-            dribbler[i] = cmd.dribbler_rpm >= spec.dribbler_min_rpm
-            if cmd.kick_speed > 0:
-                chip = cmd.kick_angle_deg > 0
-                cap = spec.max_chip_speed if chip else spec.max_kick_speed
-                kicks[i] = KickOrder(
-                    min(cmd.kick_speed, cap), math.radians(min(cmd.kick_angle_deg, 80.0))
-                )
+            angle = min(active[i, 4], 80.0)
+            cap = spec.max_chip_speed if angle > 0 else spec.max_kick_speed
+            kicks[int(i)] = KickOrder(min(active[i, 3], cap), math.radians(max(angle, 0.0)))
         pos, heading, vel, omega = self.physics.robot_state()
-        origin = ramp_origin(
-            self._setpoint, np.column_stack([vel, omega]), self._limits, self.frame_dt
-        )
         targets = servo_targets(
-            local, heading, origin[:, :2], origin[:, 2], self._limits, self.frame_dt
+            np.ascontiguousarray(local),
+            heading,
+            vel,
+            omega,
+            self._setpoint,
+            self._limits,
+            self.frame_dt,
+            self.present,
         )
-        targets[~self.present] = 0.0
         self._setpoint = targets
         touches, crashes, dribbling = self.physics.step_frame(targets, dribbler, kicks)
         self.frame += 1
@@ -261,6 +240,33 @@ class Simulator:
         )
         return StepResult(self.t, packets, ref_msg, events, truth)
 
+    def _pack_commands(self, commands) -> tuple[np.ndarray, np.ndarray]:
+        """Slots and command rows for this frame; bad commands are counted and dropped."""
+        slots, rows = [], []
+        index = self._index
+        for team, cmds in (commands or {}).items():
+            for cmd in cmds:
+                slot = index.get((team, cmd.robot_id))
+                if slot is None or not cmd.is_finite():
+                    # A command for a robot that does not exist, or with NaN: never applied.
+                    self.rejected_commands += 1
+                    log.debug("rejected command %r for team %s", cmd, team)
+                    continue
+                slots.append(slot)
+                rows.append(
+                    (
+                        cmd.forward,
+                        cmd.left,
+                        cmd.angular,
+                        cmd.kick_speed,
+                        cmd.kick_angle_deg,
+                        cmd.dribbler_rpm,
+                    )
+                )
+        if not slots:
+            return np.zeros(0, int), np.zeros((0, 6))
+        return np.array(slots), np.array(rows, float)
+
     def truth(self) -> SimTruth:
         return self._last_truth
 
@@ -272,8 +278,8 @@ class Simulator:
             frame=self.frame,
             ball_pos=bpos,
             ball_vel=bvel,
-            robot_team=np.array([s.team for s in self.slots], int),
-            robot_id=np.array([s.robot_id for s in self.slots], int),
+            robot_team=self._slot_team,
+            robot_id=self._slot_id,
             robot_present=self.present.copy(),
             robot_pos=pos,
             robot_heading=heading,

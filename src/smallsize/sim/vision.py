@@ -8,20 +8,21 @@ ball lies on the carpet) reports it. Noise and missed detections follow the real
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from smallsize.geom import FieldGeometry
 from smallsize.proto import ssl_vision_wrapper_pb2 as wrapper_pb2
 from smallsize.sim.realism import Realism
-from smallsize.sim.truth import BLUE, YELLOW
+from smallsize.sim.truth import YELLOW
 
-_MM = 1000.0
 _IMAGE_W, _IMAGE_H = 780, 580
 _PIXELS_PER_M = 100.0
-_NO_BALL = np.zeros((0, 2))
+_NO_BALL = np.zeros((0, 4))
 
 
 @dataclass(frozen=True)
@@ -29,11 +30,10 @@ class CameraView:
     """What one camera captured in one frame, before it is encoded."""
 
     camera_id: int
-    ball_xy: np.ndarray  # (k, 2) reported ball positions (ground projections)
+    balls: np.ndarray  # (k, 4) x_mm, y_mm, pixel_x, pixel_y (ground projections)
     robot_team: np.ndarray  # (m,)
-    robot_id: np.ndarray
-    robot_xy: np.ndarray  # (m, 2)
-    robot_heading: np.ndarray
+    robot_id: np.ndarray  # (m,)
+    robots: np.ndarray  # (m, 5) x_mm, y_mm, orientation, pixel_x, pixel_y
 
 
 def ground_projection(cam: np.ndarray, ball: np.ndarray, ball_radius: float) -> np.ndarray:
@@ -45,31 +45,91 @@ def ground_projection(cam: np.ndarray, ball: np.ndarray, ball_radius: float) -> 
     return cam[:2] + (ball[:2] - cam[:2]) * scale
 
 
-def occluded(
-    cams: np.ndarray, ball: np.ndarray, robots_xy: np.ndarray, radius: float, height: float
-) -> np.ndarray:
-    """For each camera (rows of cams), whether a robot's cylinder blocks its view of the ball."""
-    cams = np.atleast_2d(cams)
-    if len(robots_xy) == 0:
-        return np.zeros(len(cams), bool)
-    d = ball[:2] - cams[:, :2]  # (c, 2)
-    f = cams[:, None, :2] - robots_xy[None, :, :]  # (c, n, 2)
-    a = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)[:, None]
-    b = 2.0 * np.einsum("cnj,cj->cn", f, d)
-    c = np.einsum("cnj,cnj->cn", f, f) - radius * radius
-    disc = b * b - 4 * a * c
-    hit = disc > 0
-    if not hit.any():
-        return np.zeros(len(cams), bool)
-    sq = np.sqrt(np.where(hit, disc, 0.0))
-    t1 = (-b - sq) / (2 * a)
-    t2 = (-b + sq) / (2 * a)
-    # The ray is lowest where it leaves the cylinder (nearest the ball): check its height there.
-    # A robot the ball touches leaves t_exit at ~1 and does not count.
-    t_exit = np.minimum(t2, 1.0)
-    z_exit = cams[:, 2:3] + (ball[2] - cams[:, 2:3]) * t_exit
-    blocked = hit & (t1 < 1.0) & (t2 > 0.0) & (z_exit < height) & (t_exit < 1.0 - 2e-3)
-    return blocked.any(axis=1)
+@numba.njit(cache=True)
+def _camera_kernel(
+    cams,
+    robot_xy,
+    robot_heading,
+    robot_keep,
+    noise_xy,
+    noise_a,
+    ball,
+    ball_keep,
+    ball_noise,
+    ball_present,
+    overlap,
+    robot_radius,
+    robot_height,
+    ball_radius,
+    ppm,
+    img_w,
+    img_h,
+):
+    """What every camera reports: robot rows (x_mm, y_mm, orientation, px, py) and ball rows
+    (x_mm, y_mm, px, py), with masks of which are seen. A robot blocks the ball from a camera
+    when the line of sight passes through its cylinder below its top; the ball is reported at
+    `ground_projection` of that camera."""
+    n_cam, n = cams.shape[0], robot_xy.shape[0]
+    robots = np.zeros((n_cam, n, 5))
+    seen = np.zeros((n_cam, n), np.bool_)
+    balls = np.zeros((n_cam, 4))
+    ball_seen = np.zeros(n_cam, np.bool_)
+    for i in range(n):
+        best = 1e18
+        for k in range(n_cam):
+            d = math.hypot(robot_xy[i, 0] - cams[k, 0], robot_xy[i, 1] - cams[k, 1])
+            best = min(best, d)
+        for k in range(n_cam):
+            d = math.hypot(robot_xy[i, 0] - cams[k, 0], robot_xy[i, 1] - cams[k, 1])
+            if d <= best + overlap and robot_keep[i, k]:
+                x = robot_xy[i, 0] + noise_xy[k, i, 0]
+                y = robot_xy[i, 1] + noise_xy[k, i, 1]
+                a = robot_heading[i] + noise_a[k, i]
+                seen[k, i] = True
+                robots[k, i, 0] = x * 1000.0
+                robots[k, i, 1] = y * 1000.0
+                robots[k, i, 2] = math.atan2(math.sin(a), math.cos(a))
+                robots[k, i, 3] = img_w / 2 + (x - cams[k, 0]) * ppm
+                robots[k, i, 4] = img_h / 2 - (y - cams[k, 1]) * ppm
+    if ball_present:
+        best = 1e18
+        for k in range(n_cam):
+            best = min(best, math.hypot(ball[0] - cams[k, 0], ball[1] - cams[k, 1]))
+        for k in range(n_cam):
+            d = math.hypot(ball[0] - cams[k, 0], ball[1] - cams[k, 1])
+            if d > best + overlap or not ball_keep[k]:
+                continue
+            cx, cy, cz = cams[k, 0], cams[k, 1], cams[k, 2]
+            # Line of sight camera -> ball through each robot's cylinder.
+            dx, dy = ball[0] - cx, ball[1] - cy
+            aa = max(dx * dx + dy * dy, 1e-12)
+            blocked = False
+            for i in range(n):
+                fx, fy = cx - robot_xy[i, 0], cy - robot_xy[i, 1]
+                b = 2.0 * (fx * dx + fy * dy)
+                c = fx * fx + fy * fy - robot_radius * robot_radius
+                disc = b * b - 4.0 * aa * c
+                if disc <= 0:
+                    continue
+                sq = math.sqrt(disc)
+                t1, t2 = (-b - sq) / (2 * aa), (-b + sq) / (2 * aa)
+                t_exit = min(t2, 1.0)
+                z_exit = cz + (ball[2] - cz) * t_exit
+                if t1 < 1.0 and t2 > 0.0 and z_exit < robot_height and t_exit < 1.0 - 2e-3:
+                    blocked = True
+                    break
+            if blocked:
+                continue
+            # Ground projection of the ray through the ball (the ball itself when on the carpet).
+            height = cz - ball[2]
+            scale = (cz - ball_radius) / height if height > 1e-6 else 1.0
+            x = cx + dx * scale + ball_noise[k, 0]
+            y = cy + dy * scale + ball_noise[k, 1]
+            ball_seen[k] = True
+            balls[k, 0], balls[k, 1] = x * 1000.0, y * 1000.0
+            balls[k, 2] = img_w / 2 + (x - cx) * ppm
+            balls[k, 3] = img_h / 2 - (y - cy) * ppm
+    return robots, seen, balls, ball_seen
 
 
 class VisionEmulator:
@@ -103,13 +163,12 @@ class VisionEmulator:
         self._geometry = field.to_ssl()
 
     def _visible(self, xy: np.ndarray) -> np.ndarray:
-        """(k, cams) bool: which cameras see each point."""
+        """(k, cams) bool: which cameras see each point (nearest camera plus the overlap)."""
         dist = np.linalg.norm(xy[:, None, :] - self.cam_pos[None, :, :2], axis=2)
         return dist <= dist.min(axis=1, keepdims=True) + self.realism.camera_overlap
 
     def capture(
         self,
-        t: float,
         ball_pos: np.ndarray,
         ball_present: bool,
         robot_team: np.ndarray,
@@ -117,49 +176,64 @@ class VisionEmulator:
         robot_xy: np.ndarray,
         robot_heading: np.ndarray,
     ) -> list[CameraView]:
-        """Every camera's view of the exact state at time t."""
-        r = self.realism
-        rng = self.rng
-        n_cam = len(self.cam_ids)
-        n = len(robot_xy)
-        robot_vis = self._visible(robot_xy) if n else np.zeros((0, n_cam), bool)
-        if r.robot_missing_prob > 0 and n:
-            robot_vis &= rng.random(robot_vis.shape) >= r.robot_missing_prob
-        ball_vis = np.zeros(n_cam, bool)
-        if ball_present:
-            ball_vis = self._visible(ball_pos[None, :2])[0]
-            if r.ball_missing_prob > 0:
-                ball_vis &= rng.random(n_cam) >= r.ball_missing_prob
-        if ball_vis.any():
-            ball_vis &= ~occluded(
-                self.cam_pos, ball_pos, robot_xy, self.robot_radius, self.robot_height
+        """Every camera's view of an exact state: noise, losses, occlusion, projection."""
+        r, rng = self.realism, self.rng
+        n_cam, n = len(self.cam_ids), len(robot_xy)
+        # Draw the randomness here, with numpy's Generator, so a seed replays the same run.
+        keep = (
+            rng.random((n, n_cam)) >= r.robot_missing_prob
+            if r.robot_missing_prob > 0
+            else np.ones((n, n_cam), np.bool_)
+        )
+        noise_xy = (
+            rng.normal(0.0, r.robot_pos_sigma, (n_cam, n, 2))
+            if r.robot_pos_sigma > 0
+            else np.zeros((n_cam, n, 2))
+        )
+        noise_a = (
+            rng.normal(0.0, r.robot_angle_sigma, (n_cam, n))
+            if r.robot_angle_sigma > 0
+            else np.zeros((n_cam, n))
+        )
+        ball_keep = (
+            rng.random(n_cam) >= r.ball_missing_prob
+            if r.ball_missing_prob > 0
+            else np.ones(n_cam, np.bool_)
+        )
+        ball_noise = (
+            rng.normal(0.0, r.ball_pos_sigma, (n_cam, 2))
+            if r.ball_pos_sigma > 0
+            else np.zeros((n_cam, 2))
+        )
+        robots, seen, balls, ball_seen = _camera_kernel(
+            self.cam_pos,
+            np.ascontiguousarray(robot_xy, float),
+            np.ascontiguousarray(robot_heading, float),
+            keep,
+            noise_xy,
+            noise_a,
+            np.ascontiguousarray(ball_pos, float),
+            ball_keep,
+            ball_noise,
+            ball_present,
+            r.camera_overlap,
+            self.robot_radius,
+            self.robot_height,
+            self.ball_radius,
+            _PIXELS_PER_M,
+            float(_IMAGE_W),
+            float(_IMAGE_H),
+        )
+        return [
+            CameraView(
+                int(self.cam_ids[k]),
+                balls[k : k + 1] if ball_seen[k] else _NO_BALL,
+                robot_team[seen[k]],
+                robot_id[seen[k]],
+                robots[k][seen[k]],
             )
-        # Each camera measures independently: one noise draw per camera and object.
-        xy = np.broadcast_to(robot_xy, (n_cam, n, 2))
-        heading = np.broadcast_to(robot_heading, (n_cam, n))
-        if n and r.robot_pos_sigma > 0:
-            xy = xy + rng.normal(0.0, r.robot_pos_sigma, (n_cam, n, 2))
-        if n and r.robot_angle_sigma > 0:
-            heading = heading + rng.normal(0.0, r.robot_angle_sigma, (n_cam, n))
-        ball_xy = np.zeros((n_cam, 2))
-        for k in np.flatnonzero(ball_vis):
-            ball_xy[k] = ground_projection(self.cam_pos[k], ball_pos, self.ball_radius)
-        if r.ball_pos_sigma > 0:
-            ball_xy += rng.normal(0.0, r.ball_pos_sigma, (n_cam, 2))
-        views = []
-        for k in range(n_cam):
-            rows = robot_vis[:, k]
-            views.append(
-                CameraView(
-                    int(self.cam_ids[k]),
-                    ball_xy[k : k + 1] if ball_vis[k] else _NO_BALL,
-                    robot_team[rows],
-                    robot_id[rows],
-                    xy[k][rows],
-                    heading[k][rows],
-                )
-            )
-        return views
+            for k in range(n_cam)
+        ]
 
     def encode(
         self,
@@ -175,71 +249,45 @@ class VisionEmulator:
         det.t_capture = t_capture
         det.t_sent = t_capture + self.realism.vision_processing
         det.camera_id = view.camera_id
-        cam = self.cam_pos[self._cam_row[view.camera_id]]
         # Plain Python floats: protobuf setters are much slower with numpy scalars.
-        if len(view.ball_xy):
-            bx, by = view.ball_xy[:, 0], view.ball_xy[:, 1]
-            bpx, bpy = self._pixels(cam, bx, by)
-            for x, y, px, py in zip(
-                (bx * _MM).tolist(), (by * _MM).tolist(), bpx, bpy, strict=True
-            ):
-                det.balls.add(confidence=1.0, area=80, x=x, y=y, pixel_x=px, pixel_y=py)
-        if len(view.robot_id):
-            rx, ry = view.robot_xy[:, 0], view.robot_xy[:, 1]
-            px, py = self._pixels(cam, rx, ry)
-            a = view.robot_heading
-            a = np.arctan2(np.sin(a), np.cos(a)).tolist()
-            height = self.robot_height * _MM
-            yellow_add, blue_add = det.robots_yellow.add, det.robots_blue.add
-            for team, rid, x, y, o, u, v in zip(
-                view.robot_team.tolist(),
-                view.robot_id.tolist(),
-                (rx * _MM).tolist(),
-                (ry * _MM).tolist(),
-                a,
-                px,
-                py,
-                strict=True,
-            ):
-                (yellow_add if team == YELLOW else blue_add)(
-                    confidence=1.0,
-                    robot_id=rid,
-                    x=x,
-                    y=y,
-                    orientation=o,
-                    pixel_x=u,
-                    pixel_y=v,
-                    height=height,
-                )
+        for x, y, px, py in view.balls.tolist():
+            det.balls.add(confidence=1.0, area=80, x=x, y=y, pixel_x=px, pixel_y=py)
+        yellow_add, blue_add = det.robots_yellow.add, det.robots_blue.add
+        height = self.robot_height * 1000.0
+        for team, rid, (x, y, o, px, py) in zip(
+            view.robot_team.tolist(), view.robot_id.tolist(), view.robots.tolist(), strict=True
+        ):
+            (yellow_add if team == YELLOW else blue_add)(
+                confidence=1.0,
+                robot_id=rid,
+                x=x,
+                y=y,
+                orientation=o,
+                pixel_x=px,
+                pixel_y=py,
+                height=height,
+            )
         return pkt
-
-    def _pixels(self, cam: np.ndarray, x: np.ndarray, y: np.ndarray) -> tuple[list, list]:
-        # A plausible pixel position for a camera looking straight down (not a calibrated model).
-        return (
-            (_IMAGE_W / 2 + (x - cam[0]) * _PIXELS_PER_M).tolist(),
-            (_IMAGE_H / 2 - (y - cam[1]) * _PIXELS_PER_M).tolist(),
-        )
 
     def frame(
         self, t: float, ball_pos, ball_present, robot_team, robot_id, robot_xy, robot_heading
     ) -> list[wrapper_pb2.SSL_WrapperPacket]:
         """Capture at t, queue with latency, return the packets due at t (capture order)."""
         self.frame_number += 1
+        due_at = t + self.realism.vision_latency
         for view in self.capture(
-            t, ball_pos, ball_present, robot_team, robot_id, robot_xy, robot_heading
+            ball_pos, ball_present, robot_team, robot_id, robot_xy, robot_heading
         ):
-            self._pending.append(
-                (t + self.realism.vision_latency, self.encode(view, t, self.frame_number))
-            )
+            self._pending.append((due_at, self.encode(view, t, self.frame_number)))
         if self.frame_number % self.geometry_every == 1:
             geo = wrapper_pb2.SSL_WrapperPacket()
             geo.geometry.CopyFrom(self._geometry)
             geo.source = wrapper_pb2.SSL_SOURCE_OTHER
-            self._pending.append((t + self.realism.vision_latency, geo))
+            self._pending.append((due_at, geo))
         due = []
         while self._pending and self._pending[0][0] <= t + 1e-9:
             due.append(self._pending.popleft()[1])
         return due
 
 
-__all__ = ["BLUE", "YELLOW", "CameraView", "VisionEmulator", "ground_projection", "occluded"]
+__all__ = ["CameraView", "VisionEmulator", "ground_projection"]

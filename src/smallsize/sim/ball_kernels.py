@@ -1,0 +1,278 @@
+"""Per-sub-step ball interactions, compiled with numba: carpet, dribblers, kickers, touches.
+
+These run between MuJoCo sub-steps on views of MjData's arrays (qpos, qvel, xfrc_applied), so
+the interaction of the ball with the carpet and with the robots' dribblers and kickers costs a
+few microseconds per sub-step. The models are those of ball_ground.py (see there for the why).
+
+Parameter vector `p` (float64), by index:
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from smallsize.sim.ball_ground import GRAVITY, BallGroundParams
+
+# Indices into the parameter vector.
+ACC_SLIDE, ACC_ROLL, DXY_FIRST, DXY_OTHER, DZ, MIN_HOP = 0, 1, 2, 3, 4, 5
+MASS, INERTIA, RADIUS, NEAR, WALL_X, WALL_Y, KICK_REACH, ROBOT_RADIUS, ROBOT_HEIGHT = (
+    6,
+    7,
+    8,
+    9,
+    10,
+    11,
+    12,
+    13,
+    14,
+)
+N_PARAMS = 15
+# Indices into the state vector: airborne (0/1), hop count since the last kick or landing.
+AIRBORNE, HOP = 0, 1
+# Touch bits per robot.
+TOUCH_CONTACT, TOUCH_DRIBBLE, TOUCH_KICK, TOUCH_CHIP = 1, 2, 4, 8
+
+
+def pack_params(
+    ground: BallGroundParams,
+    mass: float,
+    inertia: float,
+    radius: float,
+    near: float,
+    wall_x: float,
+    wall_y: float,
+    kick_reach: float,
+    robot_radius: float,
+    robot_height: float,
+) -> np.ndarray:
+    p = np.zeros(N_PARAMS)
+    p[ACC_SLIDE], p[ACC_ROLL] = ground.acc_slide, ground.acc_roll
+    p[DXY_FIRST], p[DXY_OTHER], p[DZ] = (
+        ground.damping_xy_first_hop,
+        ground.damping_xy_other_hops,
+        ground.damping_z,
+    )
+    p[MIN_HOP] = ground.min_hop_height
+    p[MASS], p[INERTIA], p[RADIUS] = mass, inertia, radius
+    p[NEAR], p[WALL_X], p[WALL_Y], p[KICK_REACH] = near, wall_x, wall_y, kick_reach
+    p[ROBOT_RADIUS], p[ROBOT_HEIGHT] = robot_radius, robot_height
+    return p
+
+
+@numba.njit(cache=True)
+def omega_world(qpos, qvel, bq, bv):
+    """The ball's angular velocity in the world frame (MuJoCo keeps it in the body frame)."""
+    w, x, y, z = qpos[bq + 3], qpos[bq + 4], qpos[bq + 5], qpos[bq + 6]
+    lx, ly, lz = qvel[bv + 3], qvel[bv + 4], qvel[bv + 5]
+    # v' = v + 2w (q x v) + 2 q x (q x v), q = (x, y, z)
+    cx = y * lz - z * ly
+    cy = z * lx - x * lz
+    cz = x * ly - y * lx
+    ox = lx + 2.0 * (w * cx + y * cz - z * cy)
+    oy = ly + 2.0 * (w * cy + z * cx - x * cz)
+    oz = lz + 2.0 * (w * cz + x * cy - y * cx)
+    return ox, oy, oz
+
+
+@numba.njit(cache=True)
+def set_omega_world(qpos, qvel, bq, bv, ox, oy, oz):
+    """Reset the sphere's (invisible) orientation so body and world frames agree, then set spin."""
+    qpos[bq + 3] = 1.0
+    qpos[bq + 4] = 0.0
+    qpos[bq + 5] = 0.0
+    qpos[bq + 6] = 0.0
+    qvel[bv + 3] = ox
+    qvel[bv + 4] = oy
+    qvel[bv + 5] = oz
+
+
+@numba.njit(cache=True)
+def _ground_force(qpos, qvel, xfrc, bq, bv, bb, p, h):
+    """Apply the carpet's force for the current regime; return how long the regime lasts."""
+    m, inertia, r = p[MASS], p[INERTIA], p[RADIUS]
+    vx, vy = qvel[bv], qvel[bv + 1]
+    ox, oy, oz = omega_world(qpos, qvel, bq, bv)
+    set_omega_world(qpos, qvel, bq, bv, ox, oy, oz)
+    ux, uy = vx - r * oy, vy + r * ox
+    u = math.hypot(ux, uy)
+    slip_decay = p[ACC_SLIDE] * (1.0 + m * r * r / inertia)
+    xfrc[bb, 2] = m * GRAVITY  # the carpet carries the ball's weight
+    xfrc[bb, 5] = 0.0
+    if u > slip_decay * h * 0.5:
+        fx, fy = -m * p[ACC_SLIDE] * ux / u, -m * p[ACC_SLIDE] * uy / u
+        xfrc[bb, 0], xfrc[bb, 1] = fx, fy
+        xfrc[bb, 3], xfrc[bb, 4] = r * fy, -r * fx  # friction at the contact point (0, 0, -r)
+        return u / slip_decay
+    if u > 1e-9:
+        # Slipping ends within this sub-step: the ball rolls from here on.
+        ox, oy = -vy / r, vx / r
+        set_omega_world(qpos, qvel, bq, bv, ox, oy, oz)
+    speed = math.hypot(vx, vy)
+    if speed < p[ACC_ROLL] * h * 2.0:
+        qvel[bv], qvel[bv + 1] = 0.0, 0.0
+        set_omega_world(qpos, qvel, bq, bv, 0.0, 0.0, 0.0)
+        xfrc[bb, 0], xfrc[bb, 1], xfrc[bb, 3], xfrc[bb, 4] = 0.0, 0.0, 0.0, 0.0
+        return 1e9
+    ax, ay = -p[ACC_ROLL] * vx / speed, -p[ACC_ROLL] * vy / speed
+    xfrc[bb, 0], xfrc[bb, 1] = m * ax, m * ay
+    # Keep rolling: the spin slows with the ball (dw_y = dv_x / r, dw_x = -dv_y / r).
+    xfrc[bb, 3], xfrc[bb, 4] = inertia * (-ay / r), inertia * (ax / r)
+    return speed / p[ACC_ROLL]
+
+
+@numba.njit(cache=True)
+def _near_something(qpos, bq, robot_q, present, p):
+    bx, by = qpos[bq], qpos[bq + 1]
+    if abs(bx) > p[WALL_X] - p[NEAR] or abs(by) > p[WALL_Y] - p[NEAR]:
+        return True
+    lim = (p[NEAR] + p[ROBOT_RADIUS]) ** 2
+    for i in range(robot_q.shape[0]):
+        if present[i]:
+            dx, dy = qpos[robot_q[i]] - bx, qpos[robot_q[i] + 1] - by
+            if dx * dx + dy * dy < lim:
+                return True
+    return False
+
+
+@numba.njit(cache=True)
+def before_substeps(
+    qpos,
+    qvel,
+    xfrc,
+    bq,
+    bv,
+    bb,
+    robot_q,
+    robot_v,
+    present,
+    face,
+    face_half,
+    drib_force,
+    drib_on,
+    kick_speed,
+    kick_angle,
+    state,
+    p,
+    h,
+    left,
+    touch,
+    touch_speed,
+):
+    """Set the forces for the next run of sub-steps; return how many sub-steps it may last.
+
+    Fires armed kickers (kick_speed[i] > 0 is cleared once fired) and pulls dribbled balls.
+    """
+    r = p[RADIUS]
+    careful = state[AIRBORNE] > 0 or _near_something(qpos, bq, robot_q, present, p)
+    xfrc[bb, 0], xfrc[bb, 1], xfrc[bb, 2] = 0.0, 0.0, 0.0
+    xfrc[bb, 3], xfrc[bb, 4], xfrc[bb, 5] = 0.0, 0.0, 0.0
+    if careful:
+        bx, by, bz = qpos[bq], qpos[bq + 1], qpos[bq + 2]
+        for i in range(robot_q.shape[0]):
+            if not present[i] or bz > 0.1:
+                continue
+            rq = robot_q[i]
+            c, s = math.cos(qpos[rq + 2]), math.sin(qpos[rq + 2])
+            dx, dy = bx - qpos[rq], by - qpos[rq + 1]
+            fwd, lat = c * dx + s * dy, -s * dx + c * dy
+            touching = face[i] + r
+            if not (touching - 0.01 < fwd < touching + p[KICK_REACH] and abs(lat) < face_half[i]):
+                continue
+            rv = robot_v[i]
+            rel_normal = (qvel[bv] - qvel[rv]) * c + (qvel[bv + 1] - qvel[rv + 1]) * s
+            if kick_speed[i] > 0 and rel_normal > -0.05:
+                # The kicker adds its impulse on top of what the face contact already did.
+                ca, sa = math.cos(kick_angle[i]), math.sin(kick_angle[i])
+                qvel[bv] += kick_speed[i] * ca * c
+                qvel[bv + 1] += kick_speed[i] * ca * s
+                qvel[bv + 2] += kick_speed[i] * sa
+                if kick_angle[i] > 0:
+                    state[AIRBORNE] = 1.0
+                    touch[i] |= TOUCH_CHIP
+                else:
+                    touch[i] |= TOUCH_KICK
+                state[HOP] = 0.0
+                touch_speed[i] = math.sqrt(qvel[bv] ** 2 + qvel[bv + 1] ** 2 + qvel[bv + 2] ** 2)
+                kick_speed[i] = 0.0
+                continue
+            if drib_on[i] and bz < r + 0.01:
+                # A capped spring-damper toward the face centre: past the cap the ball slips.
+                hold = face[i] + r - 0.002
+                tx, ty = qpos[rq] + hold * c, qpos[rq + 1] + hold * s
+                w = qvel[rv + 2]
+                vpx, vpy = qvel[rv] - w * hold * s, qvel[rv + 1] + w * hold * c
+                fx = p[MASS] * (400.0 * (tx - bx) + 40.0 * (vpx - qvel[bv]))
+                fy = p[MASS] * (400.0 * (ty - by) + 40.0 * (vpy - qvel[bv + 1]))
+                mag = math.hypot(fx, fy)
+                if mag > drib_force[i]:
+                    fx *= drib_force[i] / mag
+                    fy *= drib_force[i] / mag
+                xfrc[bb, 0] += fx
+                xfrc[bb, 1] += fy
+                # A held ball rolls with the robot: no sliding spin left over.
+                set_omega_world(qpos, qvel, bq, bv, -qvel[bv + 1] / r, qvel[bv] / r, 0.0)
+                touch[i] |= TOUCH_DRIBBLE
+    if state[AIRBORNE] > 0:
+        z, vz = qpos[bq + 2], qvel[bv + 2]
+        t_down = (vz + math.sqrt(vz * vz + 2.0 * GRAVITY * max(z - r, 0.0))) / GRAVITY
+        if careful:
+            return 1
+        return max(1, min(left, int(t_down / h)))
+    fx, fy, tx, ty = xfrc[bb, 0], xfrc[bb, 1], xfrc[bb, 3], xfrc[bb, 4]
+    duration = _ground_force(qpos, qvel, xfrc, bq, bv, bb, p, h)
+    # Dribbler pull comes on top of the carpet's force.
+    xfrc[bb, 0] += fx
+    xfrc[bb, 1] += fy
+    xfrc[bb, 3] += tx
+    xfrc[bb, 4] += ty
+    if careful:
+        return 1
+    steps = duration / h
+    if steps >= left:
+        return left
+    return max(1, int(steps))
+
+
+@numba.njit(cache=True)
+def after_substeps(qpos, qvel, bq, bv, robot_q, present, face, face_half, state, p, h, touch):
+    """Landings and hops, the carpet's support, and which robots touch the ball now."""
+    r = p[RADIUS]
+    z, vz = qpos[bq + 2], qvel[bv + 2]
+    if state[AIRBORNE] > 0:
+        if vz < 0 and z <= r + abs(vz) * h * 0.5 + 1e-5:
+            keep = p[DXY_FIRST] if state[HOP] == 0 else p[DXY_OTHER]
+            vz_out = -p[DZ] * vz
+            state[HOP] += 1.0
+            qpos[bq + 2] = r
+            qvel[bv] *= keep
+            qvel[bv + 1] *= keep
+            if vz_out * vz_out / (2.0 * GRAVITY) >= p[MIN_HOP]:
+                qvel[bv + 2] = vz_out
+            else:
+                qvel[bv + 2] = 0.0
+                state[AIRBORNE] = 0.0
+            # After a hop the ball rolls (the fixed-loss model folds the spin-up in).
+            set_omega_world(qpos, qvel, bq, bv, -qvel[bv + 1] / r, qvel[bv] / r, 0.0)
+    elif vz > 0.05:
+        state[AIRBORNE] = 1.0  # thrown up by a robot's edge or a collision
+        state[HOP] = 0.0
+    else:
+        qpos[bq + 2] = r
+        qvel[bv + 2] = 0.0
+    bx, by, bz = qpos[bq], qpos[bq + 1], qpos[bq + 2]
+    reach = p[ROBOT_RADIUS] + r + 0.002
+    for i in range(robot_q.shape[0]):
+        if not present[i] or bz > p[ROBOT_HEIGHT] + r:
+            continue
+        rq = robot_q[i]
+        dx, dy = bx - qpos[rq], by - qpos[rq + 1]
+        if dx * dx + dy * dy > reach * reach:
+            continue
+        c, s = math.cos(qpos[rq + 2]), math.sin(qpos[rq + 2])
+        fwd, lat = c * dx + s * dy, -s * dx + c * dy
+        # Within reach of the round part, or against the flat face.
+        if fwd <= face[i] or (fwd - face[i] <= r + 0.002 and abs(lat) <= face_half[i] + r):
+            touch[i] |= TOUCH_CONTACT

@@ -1,8 +1,9 @@
-"""Emulated radio link: each robot's commands arrive late, and some never arrive."""
+"""Emulated radio link: each robot's commands arrive late, and some never arrive.
+
+Latency and loss may be one figure for every robot or one per robot slot.
+"""
 
 from __future__ import annotations
-
-from collections import deque
 
 import numpy as np
 
@@ -13,33 +14,45 @@ COMMAND_FIELDS = 6
 
 
 class RadioLink:
-    """A delay line of command batches and, per robot slot, the command currently in effect."""
+    """Commands in flight and, per robot slot, the command currently in effect."""
 
-    def __init__(
-        self, n_slots: int, latency: float, loss_prob: float, rng: np.random.Generator
-    ) -> None:
-        self.latency = latency
-        self.loss_prob = loss_prob
+    def __init__(self, n_slots: int, latency: float | np.ndarray, loss_prob: float | np.ndarray,
+                 rng: np.random.Generator) -> None:
+        self.latency = np.broadcast_to(np.asarray(latency, float), (n_slots,)).copy()
+        self.loss_prob = np.broadcast_to(np.asarray(loss_prob, float), (n_slots,)).copy()
+        if (self.latency < 0).any() or ((self.loss_prob < 0) | (self.loss_prob > 1)).any():
+            raise ValueError("radio latency must be >= 0 and loss probability within [0, 1]")
         self.rng = rng
-        self._queue: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
+        self._due = np.zeros(0)
+        self._slots = np.zeros(0, np.int64)
+        self._commands = np.zeros((0, COMMAND_FIELDS))
         self.current = np.zeros((n_slots, COMMAND_FIELDS))
         self._heard = np.full(n_slots, -np.inf)
         self.lost = 0
 
     def send(self, t: float, slots: np.ndarray, commands: np.ndarray) -> None:
         """Send one frame's commands: slots (k,) and their rows (k, COMMAND_FIELDS)."""
-        if self.loss_prob > 0 and len(slots):
-            kept = self.rng.random(len(slots)) >= self.loss_prob
+        if len(slots) == 0:
+            return
+        if self.loss_prob.any():
+            kept = self.rng.random(len(slots)) >= self.loss_prob[slots]
             self.lost += int(len(slots) - kept.sum())
             slots, commands = slots[kept], commands[kept]
-        if len(slots):
-            self._queue.append((t + self.latency, slots, commands))
+        self._due = np.concatenate([self._due, t + self.latency[slots]])
+        self._slots = np.concatenate([self._slots, slots])
+        self._commands = np.concatenate([self._commands, commands])
 
     def deliver(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(commands (n, COMMAND_FIELDS), fresh (n,) bool) in effect at t; stale rows are 0."""
-        while self._queue and self._queue[0][0] <= t + 1e-9:
-            _, slots, commands = self._queue.popleft()
-            self.current[slots] = commands
-            self._heard[slots] = t
+        if len(self._due):
+            due = self._due <= t + 1e-9
+            if due.any():
+                # Arrival order: a later command for the same robot overrides an earlier one.
+                order = np.flatnonzero(due)[np.argsort(self._due[due], kind="stable")]
+                self.current[self._slots[order]] = self._commands[order]
+                self._heard[self._slots[order]] = t
+                keep = ~due
+                self._due, self._slots = self._due[keep], self._slots[keep]
+                self._commands = self._commands[keep]
         fresh = t - self._heard <= COMMAND_TIMEOUT
         return np.where(fresh[:, None], self.current, 0.0), fresh

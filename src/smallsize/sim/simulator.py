@@ -174,6 +174,19 @@ class Simulator:
             vel, omega = (0.0, 0.0), 0.0
         self.physics.set_robot(i, pos, heading, vel, omega, present)
 
+    def set_radio(self, team: int, robot_id: int, latency: float | None = None,
+                  loss_prob: float | None = None) -> None:
+        """Give one robot its own command latency (s) and loss probability."""
+        i = self.robot_slot(team, robot_id)
+        if latency is not None:
+            if latency < 0:
+                raise ValueError("radio latency must be >= 0")
+            self.radio.latency[i] = latency
+        if loss_prob is not None:
+            if not 0.0 <= loss_prob <= 1.0:
+                raise ValueError("loss probability must be within [0, 1]")
+            self.radio.loss_prob[i] = loss_prob
+
     def kick_ball(self, speed: float, direction: float, angle_deg: float = 0.0) -> None:
         """Give the resting ball a kick's velocity directly (tests of the ball model)."""
         pos, _ = self.physics.ball_state()

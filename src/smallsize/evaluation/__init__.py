@@ -1,0 +1,1 @@
+"""World-state evaluation: free angles, pass fields, predicates."""

@@ -25,7 +25,8 @@ def test_goalie_in_the_middle_leaves_the_wider_side():
 def test_blocked_goal_and_points_behind_the_goal_line():
     wall = [(5.5, y) for y in np.arange(-1.0, 1.01, 0.15)]  # overlapping robots
     assert free_angle((3.0, 0.0), *GOAL, wall).width == 0.0
-    assert free_angle((6.5, 0.0), *GOAL, []).width == 0.0
+    assert free_angle((6.5, 0.0), *GOAL, [], facing=(-1, 0)).width == 0.0
+    assert free_angle((5.5, 0.0), *GOAL, [], facing=(-1, 0)).width > 2.0
 
 
 def test_obstacles_behind_the_shooter_do_not_block():

@@ -30,13 +30,16 @@ class FreeAngle:
 
 
 @numba.njit(cache=True)
-def _widest(px, py, ax, ay, bx, by, obs, radius):
+def _widest(px, py, ax, ay, bx, by, fx, fy, obs, radius):
     """(lo, hi) of the widest free interval, relative angles folded back to absolute ones.
 
     Works in angles relative to the direction to the segment's midpoint, so nothing wraps for a
-    point in front of the segment. Returns (0, 0) widths as lo == hi when nothing is free.
+    point in front of the segment. (fx, fy) is the side the segment is open to (a goal mouth
+    faces the field); (0, 0) for both sides. Returns lo == hi when nothing is free.
     """
     mx, my = 0.5 * (ax + bx) - px, 0.5 * (ay + by) - py
+    if mx * fx + my * fy >= 0.0 and (fx != 0.0 or fy != 0.0):
+        return math.atan2(my, mx), math.atan2(my, mx)  # behind the segment
     ref = math.atan2(my, mx)
     dist_mid = math.hypot(mx, my)
     a0 = math.atan2(ay - py, ax - px) - ref
@@ -85,10 +88,10 @@ def _widest(px, py, ax, ay, bx, by, obs, radius):
 
 
 @numba.njit(cache=True)
-def _widest_many(points, ax, ay, bx, by, obs, radius):
+def _widest_many(points, ax, ay, bx, by, fx, fy, obs, radius):
     out = np.empty((points.shape[0], 2))
     for i in range(points.shape[0]):
-        lo, hi = _widest(points[i, 0], points[i, 1], ax, ay, bx, by, obs, radius)
+        lo, hi = _widest(points[i, 0], points[i, 1], ax, ay, bx, by, fx, fy, obs, radius)
         out[i, 0], out[i, 1] = lo, hi
     return out
 
@@ -99,20 +102,26 @@ def _obstacles(obstacles, radius) -> tuple[np.ndarray, np.ndarray]:
     return obs, np.ascontiguousarray(rad)
 
 
-def free_angle(point, seg_a, seg_b, obstacles, radius=0.09) -> FreeAngle:
-    """The widest free interval from `point` toward segment a-b past circular obstacles."""
+def free_angle(point, seg_a, seg_b, obstacles, radius=0.09, facing=(0.0, 0.0)) -> FreeAngle:
+    """The widest free interval from `point` toward segment a-b past circular obstacles.
+
+    facing: the direction the segment is open to (e.g. (-1, 0) for the goal at +x); points
+    behind it see nothing. (0, 0) for a segment open on both sides.
+    """
     obs, rad = _obstacles(obstacles, radius)
     lo, hi = _widest(float(point[0]), float(point[1]), float(seg_a[0]), float(seg_a[1]),
-                     float(seg_b[0]), float(seg_b[1]), obs, rad)
+                     float(seg_b[0]), float(seg_b[1]), float(facing[0]), float(facing[1]),
+                     obs, rad)
     return FreeAngle(lo, hi)
 
 
-def free_angle_widths(points, seg_a, seg_b, obstacles, radius=0.09) -> np.ndarray:
+def free_angle_widths(points, seg_a, seg_b, obstacles, radius=0.09,
+                      facing=(0.0, 0.0)) -> np.ndarray:
     """(n, 2) [lo, hi] for many points at once (the evaluation fields' inner loop)."""
     obs, rad = _obstacles(obstacles, radius)
     pts = np.ascontiguousarray(np.asarray(points, float).reshape(-1, 2))
     return _widest_many(pts, float(seg_a[0]), float(seg_a[1]), float(seg_b[0]),
-                        float(seg_b[1]), obs, rad)
+                        float(seg_b[1]), float(facing[0]), float(facing[1]), obs, rad)
 
 
 def aim_point(point, angle: float, seg_a, seg_b) -> np.ndarray:

@@ -100,7 +100,9 @@ def ball_model_figures() -> dict[str, Any]:
     vxy0, vz0 = rec[0, 4], rec[0, 6] + G * sim.frame_dt
     predicted = x0 + vxy0 * 2 * vz0 / G
     landing = rec[k, 1] + rec[k, 4] * (rec[k, 3] - 0.0215) / max(-vz[k], 1e-6)
-    half = G * sim.frame_dt * 0.5
+    # h2 / h1 = damping_z^2 for the apex heights of the first two flights.
+    apex1 = rec[: k + 1, 3].max() - 0.0215
+    apex2 = rec[k + 1 : hops[1] + 1, 3].max() - 0.0215
     return {
         "declared_acc_slide": model.acc_slide,
         "measured_acc_slide": round(acc_slide, 3),
@@ -112,11 +114,11 @@ def ball_model_figures() -> dict[str, Any]:
         "declared_damping_xy_first_hop": chip.damping_xy_first_hop,
         "measured_damping_xy_first_hop": round(float(rec[k + 1, 4] / rec[k, 4]), 4),
         "declared_damping_z": chip.damping_z,
-        "measured_damping_z": round(float((vz[k + 1] + half) / (abs(vz[k]) + half)), 4),
+        "measured_damping_z": round(float(math.sqrt(apex2 / apex1)), 4),
         "declared_damping_xy_other_hops": chip.damping_xy_other_hops,
-        "measured_damping_xy_other_hops": round(
-            float(rec[hops[1] + 1, 4] / rec[hops[1], 4]), 4
-        ) if len(hops) > 1 else None,
+        "measured_damping_xy_other_hops": round(float(rec[hops[1] + 1, 4] / rec[hops[1], 4]), 4)
+        if len(hops) > 1
+        else None,
     }
 
 

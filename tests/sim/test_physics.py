@@ -70,10 +70,10 @@ def test_chip_lands_where_the_declared_chip_model_says_and_bounces_with_its_damp
     landing_x = rec[k, 1] + rec[k, 4] * (rec[k, 3] - BALL_R) / max(-vz[k], 1e-6)
     assert landing_x == pytest.approx(predicted, abs=0.1)
     assert rec[k + 1, 4] / rec[k, 4] == pytest.approx(chip.damping_xy_first_hop, rel=0.05)
-    # vz just before and after: correct both for gravity over the part of the frame in flight.
-    vz_in = abs(vz[k]) + G * sim.frame_dt * 0.5
-    vz_out = vz[k + 1] + G * sim.frame_dt * 0.5
-    assert vz_out / vz_in == pytest.approx(chip.damping_z, rel=0.15)
+    # Vertical damping from the apex heights of the first two flights: h2 / h1 = damping_z^2.
+    apex1 = rec[: k + 1, 3].max() - BALL_R
+    apex2 = rec[k + 1 : hops[1] + 1, 3].max() - BALL_R
+    assert math.sqrt(apex2 / apex1) == pytest.approx(chip.damping_z, rel=0.05)
     k2 = hops[1]
     assert rec[k2 + 1, 4] / rec[k2, 4] == pytest.approx(chip.damping_xy_other_hops, rel=0.05)
 

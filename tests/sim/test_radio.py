@@ -8,8 +8,7 @@ def _cmd(v):
 
 
 def test_commands_arrive_after_the_latency_per_robot():
-    link = RadioLink(2, latency=np.array([0.02, 0.05]), loss_prob=0.0,
-                     rng=np.random.default_rng(0))
+    link = RadioLink(2, latency=np.array([0.02, 0.05]), loss_prob=0.0, rng=np.random.default_rng(0))
     link.send(0.0, np.array([0, 1]), np.array([[1.0, 0, 0, 0, 0, 0], [2.0, 0, 0, 0, 0, 0]]))
     cmds, fresh = link.deliver(0.01)
     assert not fresh.any() and (cmds == 0).all()

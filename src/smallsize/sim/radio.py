@@ -16,8 +16,13 @@ COMMAND_FIELDS = 6
 class RadioLink:
     """Commands in flight and, per robot slot, the command currently in effect."""
 
-    def __init__(self, n_slots: int, latency: float | np.ndarray, loss_prob: float | np.ndarray,
-                 rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        n_slots: int,
+        latency: float | np.ndarray,
+        loss_prob: float | np.ndarray,
+        rng: np.random.Generator,
+    ) -> None:
         self.latency = np.broadcast_to(np.asarray(latency, float), (n_slots,)).copy()
         self.loss_prob = np.broadcast_to(np.asarray(loss_prob, float), (n_slots,)).copy()
         if (self.latency < 0).any() or ((self.loss_prob < 0) | (self.loss_prob > 1)).any():

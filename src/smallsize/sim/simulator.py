@@ -27,6 +27,7 @@ from smallsize.sim.drive import limits_row, servo_targets
 from smallsize.sim.physics import KickOrder, Physics
 from smallsize.sim.radio import RadioLink
 from smallsize.sim.realism import Realism, realism_preset
+from smallsize.sim.referee import AutoReferee, RefereeConfig
 from smallsize.sim.robot_spec import RobotSpec
 from smallsize.sim.truth import BLUE, YELLOW, SimTruth
 from smallsize.sim.vision import VisionEmulator
@@ -85,7 +86,7 @@ class Simulator:
         seed: int = 0,
         realism: str | Realism = "perfect",
         *,
-        referee: RefereeConfig | None = None,  # noqa: F821
+        referee: RefereeConfig | None = None,
         auto_referee: bool = True,
         frame_rate: float = 60.0,
         timestep: float = 1.0 / 360.0,
@@ -123,10 +124,8 @@ class Simulator:
         self.t = 0.0
         self.rejected_commands = 0
         if auto_referee:
-            from smallsize.sim.referee import AutoReferee, RefereeConfig
-
             cfg = referee or RefereeConfig(division="B" if self.field.field_length < 10 else "A")
-            self.referee = AutoReferee(self.field, cfg)
+            self.referee: AutoReferee | None = AutoReferee(self.field, cfg, rng=self.rng)
             blue_positive = cfg.blue_team_on_positive_half
         else:
             self.referee = None
@@ -174,8 +173,9 @@ class Simulator:
             vel, omega = (0.0, 0.0), 0.0
         self.physics.set_robot(i, pos, heading, vel, omega, present)
 
-    def set_radio(self, team: int, robot_id: int, latency: float | None = None,
-                  loss_prob: float | None = None) -> None:
+    def set_radio(
+        self, team: int, robot_id: int, latency: float | None = None, loss_prob: float | None = None
+    ) -> None:
         """Give one robot its own command latency (s) and loss probability."""
         i = self.robot_slot(team, robot_id)
         if latency is not None:

@@ -1,0 +1,1 @@
+"""Skills: small explicit state machines that tactics combine (go to, approach, kick, ...)."""

@@ -49,3 +49,109 @@ def always(
             raise ScenarioFailure(f"{what} broken at frame {k} (t = {out.t:.3f} s)")
         outs.append(out)
     return outs
+
+
+# --- running tactics directly on the simulator's ground truth (tactic scenario tests) ---------
+
+
+def world_from_truth(truth, field, our_color: int, we_defend_positive_x: bool = False,
+                     ball_trajectory=None):
+    """A perfect WorldState from the simulator's exact state, team-normalized for our_color.
+
+    For tactic and navigation tests only: matches run on perception, never on ground truth.
+    """
+    import numpy as np
+
+    from smallsize.geom import normalize_angle
+    from smallsize.world.state import BallState, RobotState, WorldState
+
+    flip = -1.0 if we_defend_positive_x else 1.0
+    robots = {True: [], False: []}
+    for i in np.flatnonzero(truth.robot_present):
+        heading = float(truth.robot_heading[i]) + (np.pi if flip < 0 else 0.0)
+        robots[bool(truth.robot_team[i] == our_color)].append(
+            RobotState(
+                robot_id=int(truth.robot_id[i]),
+                pos=truth.robot_pos[i] * flip,
+                heading=float(normalize_angle(heading)),
+                vel=truth.robot_vel[i] * flip,
+                omega=float(truth.robot_omega[i]),
+                last_seen=truth.t,
+            )
+        )
+    scale = np.array([flip, flip, 1.0])
+    ball = BallState(pos=truth.ball_pos * scale, vel=truth.ball_vel * scale,
+                     chipped=bool(truth.ball_pos[2] > 0.03), last_seen=truth.t)
+    return WorldState(t=truth.t, field=field, ball=ball, ours=tuple(robots[True]),
+                      theirs=tuple(robots[False]), ball_trajectory=ball_trajectory)
+
+
+class TacticRunner:
+    """Drives some of one team's robots with given tactics, through the real navigation.
+
+        runner = TacticRunner(sim, BLUE, {0: Goalie(...), 1: Shoot(...)})
+        out = runner.step()              # one frame: world -> tactics -> navigation -> sim
+        runner.intents[1], runner.tactics[1].status
+
+    The world is the simulator's exact state (no perception); the game state is whatever
+    `game` returns for the frame (default: running play, no referee).
+    """
+
+    def __init__(self, sim, our_color: int, tactics: dict, *, game=None,
+                 we_defend_positive_x: bool = False, other_commands=None, seed: int = 0):
+        import numpy as np
+
+        from smallsize.navigation.navigator import Navigator
+
+        self.sim, self.our_color, self.tactics = sim, our_color, tactics
+        self.game = game
+        self.we_defend_positive_x = we_defend_positive_x
+        self.other_commands = other_commands or (lambda k: {})
+        self.nav = Navigator(sim.field, rng=np.random.default_rng(seed))
+        self.shared: dict = {}
+        self.intents: dict = {}
+        self.frame = 0
+        self.world = None
+
+    def _game_state(self):
+        from smallsize.world.game_state import GameState, Phase
+
+        if self.game is not None:
+            return self.game(self.frame)
+        return GameState(Phase.RUNNING, None, 2, 0, 1, True, None, None, None, None, None)
+
+    def step(self):
+        from smallsize.navigation.navigator import NavTarget
+        from smallsize.navigation.rules import NavigationRules
+        from smallsize.tactics.base import TacticContext
+        from smallsize.world.command import RobotCommand
+
+        world = world_from_truth(self.sim.truth(), self.sim.field, self.our_color,
+                                 self.we_defend_positive_x)
+        self.world = world
+        game = self._game_state()
+        ctx = TacticContext(world=world, game=game, t=world.t, shared=self.shared,
+                            goalie_id=game.our_goalie)
+        targets, extras = [], {}
+        for rid, tactic in self.tactics.items():
+            robot = world.our_robot(rid)
+            if robot is None:
+                continue
+            intent = tactic.step(ctx, robot)
+            self.intents[rid] = intent
+            targets.append(NavTarget(rid, intent.pos, intent.heading, intent.avoid_ball,
+                                     intent.max_speed, is_goalie=rid == game.our_goalie,
+                                     allow_own_defense_area=intent.allow_own_defense_area,
+                                     allow_their_defense_area=intent.allow_their_defense_area,
+                                     priority=intent.priority))
+            extras[rid] = intent
+        out = self.nav.step(world, targets, NavigationRules())
+        cmds = []
+        for c in out.commands:
+            it = extras[c.robot_id]
+            cmds.append(RobotCommand(c.robot_id, c.forward, c.left, c.angular, it.kick_speed,
+                                     it.kick_angle_deg, it.dribbler_rpm))
+        commands = dict(self.other_commands(self.frame))
+        commands[self.our_color] = list(commands.get(self.our_color, [])) + cmds
+        self.frame += 1
+        return self.sim.step(commands)

@@ -13,22 +13,13 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from enum import StrEnum
 from typing import Any, ClassVar
 
 import numpy as np
 
+from smallsize.strategy.selection import TacticStatus as Status
 from smallsize.world.game_state import GameState
 from smallsize.world.state import RobotState, WorldState
-
-
-class Status(StrEnum):
-    IN_PROGRESS = "in_progress"
-    SUCCEEDED = "succeeded"  # the goal of the tactic was reached (e.g. the shot went in)
-    COMPLETED = "completed"  # done, not necessarily successfully (e.g. the pass was kicked)
-    FAILED = "failed"
-    ABORTED = "aborted"
-    BUSY = "busy"  # in the middle of something that must not be interrupted (a kick)
 
 
 @dataclass(frozen=True)
@@ -119,3 +110,6 @@ class Tactic(ABC):
 
     def describe(self) -> str:
         return self.name
+
+
+__all__ = ["Intent", "Status", "Tactic", "TacticContext", "travel_time"]

@@ -66,6 +66,11 @@ def build(call: TacticCall) -> Tactic:
     return mod.build(call)
 
 
+def build_named(name: str) -> Tactic:
+    """A tactic that takes no arguments (the goalie) outside any play file."""
+    return build(TacticCall(name=name, args=(), line=0, file="<team>"))
+
+
 def check_all(names: Iterable[str]) -> list[str]:
     """The names among `names` that cannot be built (for a clear error at playbook load)."""
     missing = []

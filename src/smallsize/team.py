@@ -1,0 +1,247 @@
+"""The decision pipeline: one vision frame in, robot commands out (no I/O inside).
+
+    team = Team(BLUE, seed=1)
+    out = team.step(vision_packets, referee_message)
+    out.commands    # RobotCommand per robot, in the robot's frame
+    out.debug       # the play and why, roles, intents, paths: for the viewer and the log
+
+perception -> game state -> predicates -> play selection -> role assignment -> tactics ->
+navigation, once per call, in that order; data moves forward only. The same Team plays in the
+embedded simulator, against grSim, on a real field or on a log replay.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from smallsize.evaluation.opponent_roles import assign_opponent_roles
+from smallsize.evaluation.predicates import WorldPredicates
+from smallsize.geom import FieldGeometry
+from smallsize.navigation.navigator import Navigator, NavTarget
+from smallsize.navigation.game_rules import navigation_rules
+from smallsize.perception.perception import Perception
+from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
+from smallsize.strategy import DEFAULT_PLAYBOOK, PlaySelector, load_playbook
+from smallsize.strategy.game_states import game_state_name
+from smallsize.strategy.roles import RoleAssigner
+from smallsize.strategy.selection import CreditEvent, TacticStatus
+from smallsize.tactics import registry as tactic_registry
+from smallsize.tactics.base import Intent, Tactic, TacticContext
+from smallsize.tactics.signals import PassBoard
+from smallsize.world.command import RobotCommand
+from smallsize.world.game_state import BLUE, YELLOW, GameState, GameStateTracker, Phase
+from smallsize.world.state import WorldState
+
+log = logging.getLogger(__name__)
+
+__all__ = ["BLUE", "YELLOW", "Team", "TeamConfig", "TeamOutput"]
+
+
+@dataclass(frozen=True)
+class TeamConfig:
+    """How the team is set up. Times in s."""
+
+    playbook: Path = DEFAULT_PLAYBOOK
+    division: str | None = None  # "A" / "B"; None: from the field size
+    # Perception's latency compensation: vision (capture to us) and radio (us to the robot).
+    vision_latency: float | None = None
+    radio_latency: float | None = None
+    adapt_weights: bool = True
+    # Saved play weights to start from (JSON or .plb), or None for the playbook's priors.
+    weights: Path | None = None
+
+
+@dataclass(frozen=True)
+class TeamOutput:
+    commands: list[RobotCommand]
+    world: WorldState
+    game: GameState
+    debug: dict[str, Any] = field(default_factory=dict)
+
+
+class Team:
+    """One team's controller. Owns every per-team memory (filters, plays, roles, caches)."""
+
+    def __init__(self, our_color: int, field: FieldGeometry | None = None,
+                 config: TeamConfig | None = None, seed: int = 0) -> None:
+        if our_color not in (YELLOW, BLUE):
+            raise ValueError("our_color must be YELLOW (1) or BLUE (2)")
+        self.our_color = our_color
+        self.config = config or TeamConfig()
+        rng = np.random.default_rng(seed)
+        # Independent streams per layer, all from the one seed.
+        self._rng_select, self._rng_nav, self._rng_tactics = rng.spawn(3)
+        self.perception = Perception(our_color, field, vision_latency=self.config.vision_latency,
+                                     radio_latency=self.config.radio_latency)
+        division = self.config.division or (
+            "A" if self.perception.field.field_length > 10 else "B")
+        self.game_tracker = GameStateTracker(our_color, division)
+        self.predicates = WorldPredicates()
+        self.playbook = load_playbook(self.config.playbook)
+        missing = tactic_registry.check_all(
+            [*(call.name for play in self.playbook.plays for role in play.roles
+               for call in role.tactics), *(call.name for call in self.playbook.fill), "goalie"])
+        if missing:
+            raise ValueError(f"playbook {self.config.playbook} uses unimplemented tactics: "
+                             f"{', '.join(missing)}")
+        self.selector = PlaySelector(self.playbook, self._rng_select)
+        if self.config.weights is not None:
+            self.selector.load_weights(self.config.weights)
+        self.assigner = RoleAssigner()
+        self.navigator = Navigator(self.perception.field, rng=self._rng_nav)
+        self.passes = PassBoard()
+        self.shared: dict[str, Any] = {"passes": self.passes}
+        self._roles: dict[int, Tactic] = {}  # role number -> tactic object of the current step
+        self._calls: dict[int, Any] = {}
+        self._goalie: Tactic | None = None
+        self._assignment: dict[int, int] = {}  # role number -> robot id
+        self._active_status: TacticStatus | None = None
+        self._active_step: int | None = None
+        self._scores = (0, 0)
+        self._last_command_counter: int | None = None
+        self.frames = 0
+
+    # ------------------------------------------------------------------------------------------
+    def step(self, packets: Iterable = (), referee: referee_pb2.Referee | None = None,
+             now: float | None = None) -> TeamOutput:
+        """One frame: apply the new vision packets and the latest referee message."""
+        self.frames += 1
+        for packet in packets:
+            self.perception.process(packet)
+        if referee is not None:
+            self.perception.update_referee(referee)
+        world = self.perception.world(now)
+        t = world.t
+        game = self.game_tracker.update(referee, world.ball.pos, t)
+        self._credit(game, t)
+        self.predicates.update(world, game)
+        state_name = game_state_name(game.phase.value, game.ours)
+        field_robots = [r for r in world.ours if r.robot_id != game.our_goalie]
+        decision = self.selector.update(
+            t, self.predicates.evaluator(), game_state=state_name,
+            active_status=self._active_status, active_step=self._active_step,
+            n_field_robots=len(field_robots),
+        )
+        self._update_roles(decision)
+        ctx = TacticContext(world=world, game=game, t=t, shared=self.shared,
+                            goalie_id=game.our_goalie, rng=self._rng_tactics)
+        ctx.orole_robots = assign_opponent_roles(world, game, decision.oroles)
+        roles = [(n, self._roles[n]) for n in sorted(self._roles)]
+        self._assignment = self.assigner.assign(ctx, roles, field_robots, self._assignment,
+                                                active_role=decision.active_role)
+        ctx.role_robots = dict(self._assignment)
+        intents: dict[int, Intent] = {}
+        labels: dict[int, str] = {}
+        goalie = world.our_robot(game.our_goalie) if game.our_goalie is not None else None
+        if goalie is not None:
+            if self._goalie is None:
+                self._goalie = tactic_registry.build_named("goalie")
+            intents[goalie.robot_id] = self._safe_step(self._goalie, ctx, goalie)
+            labels[goalie.robot_id] = "goalie"
+        for number, robot_id in self._assignment.items():
+            robot = world.our_robot(robot_id)
+            if robot is None:
+                continue
+            tactic = self._roles[number]
+            intents[robot_id] = self._safe_step(tactic, ctx, robot)
+            labels[robot_id] = f"{number}:{tactic.describe()}"
+        active = decision.active_role
+        self._active_step = decision.step
+        self._active_status = self._roles[active].status if active in self._roles else None
+        kicker = self._assignment.get(active) if active is not None else None
+        rules = navigation_rules(game, world, kicker)
+        commands, nav_debug = self._navigate(world, game, intents, rules)
+        self.passes.expire(t)
+        self.perception.record_commands(commands)
+        debug = {
+            "t": t, "game": {"phase": game.phase.value, "ours": game.ours},
+            "play": decision.debug, "roles": labels,
+            "intents": {rid: {"pos": it.pos, "heading": it.heading, "label": it.label,
+                              "kick": it.kick_speed} for rid, it in intents.items()},
+            "navigation": nav_debug, "predicates": self.predicates.debug(),
+        }
+        return TeamOutput(commands, world, game, debug)
+
+    # ------------------------------------------------------------------------------------------
+    def _update_roles(self, decision) -> None:
+        """Keep each role's tactic object while its call stays the same; build new ones."""
+        if decision.play is None:
+            self._roles, self._calls = {}, {}
+            return
+        roles, calls = {}, {}
+        for role in decision.roles:
+            call = role.tactic(decision.step)
+            old = self._calls.get(role.number)
+            keep = (not decision.new_play and old is not None and old.same_call(call)
+                    and role.number in self._roles)
+            roles[role.number] = self._roles[role.number] if keep else tactic_registry.build(call)
+            calls[role.number] = call
+        self._roles, self._calls = roles, calls
+        self._assignment = {n: r for n, r in self._assignment.items() if n in roles}
+
+    def _safe_step(self, tactic: Tactic, ctx: TacticContext, robot) -> Intent:
+        """A tactic that fails must not stop the team: the robot holds still, and it is logged."""
+        try:
+            return tactic.step(ctx, robot)
+        except Exception:  # noqa: BLE001 - keep the control loop alive
+            log.exception("tactic %s failed for robot %d", tactic.describe(), robot.robot_id)
+            return Intent(pos=tuple(robot.pos), heading=robot.heading, label="error")
+
+    def _navigate(self, world, game, intents, rules):
+        if game.phase is Phase.HALT:
+            cmds = [RobotCommand(rid) for rid in intents]
+            return cmds, {"halt": True}
+        targets = []
+        for rid, it in intents.items():
+            targets.append(NavTarget(
+                rid, it.pos, it.heading, avoid_ball=it.avoid_ball, max_speed=it.max_speed,
+                is_goalie=rid == game.our_goalie,
+                allow_own_defense_area=it.allow_own_defense_area,
+                allow_their_defense_area=it.allow_their_defense_area, priority=it.priority,
+            ))
+        out = self.navigator.step(world, targets, rules)
+        commands = []
+        for c in out.commands:
+            it = intents[c.robot_id]
+            # The rules forbid playing the ball in STOP; navigation keeps the distance and this
+            # keeps the kicker and dribbler off.
+            playing = not game.stopped
+            commands.append(RobotCommand(
+                c.robot_id, c.forward, c.left, c.angular,
+                kick_speed=it.kick_speed if playing else 0.0,
+                kick_angle_deg=it.kick_angle_deg,
+                dribbler_rpm=it.dribbler_rpm if playing or game.is_(Phase.BALL_PLACEMENT, True)
+                else 0.0,
+            ))
+        paths = {rid: np.round(p, 3).tolist() for rid, p in out.paths.items()}
+        return commands, {"paths": paths, **out.debug}
+
+    def _credit(self, game: GameState, t: float) -> None:
+        """Goals and restarts credit the responsible play (adaptive weights)."""
+        scores = (game.our_score, game.their_score)
+        if scores != self._scores:
+            if scores[0] > self._scores[0]:
+                self.selector.credit(CreditEvent.GOAL_FOR, t)
+            if scores[1] > self._scores[1]:
+                self.selector.credit(CreditEvent.GOAL_AGAINST, t)
+            self._scores = scores
+        if game.command_counter != self._last_command_counter:
+            self._last_command_counter = game.command_counter
+            event = {
+                (Phase.FREE_KICK, True): CreditEvent.FREE_KICK_FOR,
+                (Phase.FREE_KICK, False): CreditEvent.FREE_KICK_AGAINST,
+                (Phase.PENALTY_PREPARE, True): CreditEvent.PENALTY_FOR,
+                (Phase.PENALTY_PREPARE, False): CreditEvent.PENALTY_AGAINST,
+            }.get((game.phase, game.ours))
+            if event is not None:
+                self.selector.credit(event, t)
+
+    def save_weights(self, path: Path) -> None:
+        """Write the learned play weights (call between matches, never inside step)."""
+        self.selector.save_weights(path)

@@ -23,6 +23,7 @@ from google.protobuf.json_format import MessageToDict
 from google.protobuf.message import Message
 
 import smallsize
+from smallsize.io import debug_records
 from smallsize.io.logfile import LogFormatError, LogReader, MessageType, PayloadDecodeError
 from smallsize.proto import (
     ssl_gc_referee_message_pb2,
@@ -283,6 +284,17 @@ def _dump_lines(reader: LogReader, kind: str | None, limit: int | None) -> Itera
         return
     for record in reader.records():
         if record.type is MessageType.BLANK:
+            # Blank records carry smallsize's debug annotations (or nothing at all).
+            note = debug_records.decode(record.payload) if kind in (None, "debug") else None
+            if note is not None:
+                yield json.dumps({"timestamp_ns": record.timestamp_ns, "type": "DEBUG",
+                                  "offset": record.offset, "message": note},
+                                 separators=(",", ":"))
+                emitted += 1
+                if limit is not None and emitted >= limit:
+                    return
+            continue
+        if kind == "debug":
             continue
         if (
             types is not None
@@ -398,6 +410,60 @@ def _cmd_bench(args: argparse.Namespace, extra: list[str]) -> int:
     return 0
 
 
+# -- match ---------------------------------------------------------------------------------
+
+
+def _add_match_parser(commands) -> None:
+    match = commands.add_parser(
+        "match", help="play a full match in the embedded simulator",
+        description="smallsize (blue) against a baseline opponent or itself, headless.")
+    match.add_argument("--opponent", default="wall", choices=["naive", "wall", "smallsize"])
+    match.add_argument("--division", default="B", choices=["A", "B"])
+    match.add_argument("--robots", type=int, metavar="N", help="robots per team (6 B / 11 A)")
+    match.add_argument("--half", type=float, default=300.0, metavar="S",
+                       help="playing time per half in simulated seconds (default 300)")
+    match.add_argument("--seed", type=int, default=0)
+    match.add_argument("--realism", default="realistic", choices=["perfect", "realistic"])
+    match.add_argument("--placement", default="team", choices=["team", "auto"],
+                       help="who places the ball: the teams, or the referee (teleport)")
+    match.add_argument("--log", metavar="PATH",
+                       help="SSL log file to write (default out/match-<seed>.log.gz)")
+    match.add_argument("--no-log", action="store_true", help="write no log file")
+    match.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    match.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _cmd_match(args: argparse.Namespace) -> int:
+    from smallsize.analysis.record import format_summary
+    from smallsize.sim.match import MatchConfig, run_match
+
+    log_path = None
+    if not args.no_log:
+        log_path = Path(args.log or f"out/match-{args.seed}.log.gz")
+        log_path.parent.mkdir(parents=True, exist_ok=True)
+    config = MatchConfig(division=args.division, team_size=args.robots, half_s=args.half,
+                         opponent=args.opponent, seed=args.seed, realism=args.realism,
+                         log_path=log_path, placement=args.placement)
+
+    def progress(fraction: float, stage: str, score: dict) -> None:
+        bar = "#" * int(30 * fraction)
+        text = "  ".join(f"{k} {v}" for k, v in score.items())
+        print(f"\r[{bar:<30}] {100 * fraction:5.1f} %  {stage:<24} {text}", end="",
+              file=sys.stderr, flush=True)
+
+    result = run_match(config, None if args.quiet else progress)
+    if not args.quiet:
+        print(file=sys.stderr)
+    if args.json:
+        print(json.dumps(result.summary))
+    else:
+        print(format_summary(result.summary))
+        print(f"simulated {result.sim_seconds:.0f} s in {result.wall_seconds:.0f} s wall")
+    if log_path is not None:
+        print(f"log: {log_path}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
 # -- entry point -----------------------------------------------------------------------------
 
 
@@ -417,7 +483,8 @@ def _parser() -> argparse.ArgumentParser:
     info.add_argument("--json", action="store_true", help="print one JSON object")
     dump = log_commands.add_parser("dump", help="print each message as one JSON line")
     dump.add_argument("file", metavar="FILE")
-    dump.add_argument("--type", choices=sorted(_DUMP_TYPES), help="only this stream")
+    dump.add_argument("--type", choices=sorted([*_DUMP_TYPES, "debug"]),
+                      help="only this stream (debug: the team's annotations)")
     dump.add_argument("--limit", type=int, metavar="N", help="stop after N messages")
 
     bench = commands.add_parser(
@@ -429,6 +496,7 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("name", nargs="?", metavar="NAME")
     bench.add_argument("--list", action="store_true", help="list the benchmarks")
     bench.add_argument("--json-out", metavar="PATH", help="also write the JSON to PATH")
+    _add_match_parser(commands)
     return parser
 
 
@@ -441,6 +509,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as e:  # argparse exits on --help and usage errors; report as a status
         return e.code if isinstance(e.code, int) else 2
     try:
+        if args.command == "match":
+            return _cmd_match(args)
         if args.command == "log":
             if args.log_command == "info":
                 return _cmd_log_info(args)

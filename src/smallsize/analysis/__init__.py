@@ -1,0 +1,1 @@
+"""Match records and analytics: how goals were scored, passes, possession, fouls."""

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Iterable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -23,8 +23,8 @@ import numpy as np
 from smallsize.evaluation.opponent_roles import assign_opponent_roles
 from smallsize.evaluation.predicates import WorldPredicates
 from smallsize.geom import FieldGeometry
-from smallsize.navigation.navigator import Navigator, NavTarget
 from smallsize.navigation.game_rules import navigation_rules
+from smallsize.navigation.navigator import Navigator, NavTarget
 from smallsize.perception.perception import Perception
 from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
 from smallsize.strategy import DEFAULT_PLAYBOOK, PlaySelector, load_playbook
@@ -68,8 +68,13 @@ class TeamOutput:
 class Team:
     """One team's controller. Owns every per-team memory (filters, plays, roles, caches)."""
 
-    def __init__(self, our_color: int, field: FieldGeometry | None = None,
-                 config: TeamConfig | None = None, seed: int = 0) -> None:
+    def __init__(
+        self,
+        our_color: int,
+        field: FieldGeometry | None = None,
+        config: TeamConfig | None = None,
+        seed: int = 0,
+    ) -> None:
         if our_color not in (YELLOW, BLUE):
             raise ValueError("our_color must be YELLOW (1) or BLUE (2)")
         self.our_color = our_color
@@ -77,19 +82,32 @@ class Team:
         rng = np.random.default_rng(seed)
         # Independent streams per layer, all from the one seed.
         self._rng_select, self._rng_nav, self._rng_tactics = rng.spawn(3)
-        self.perception = Perception(our_color, field, vision_latency=self.config.vision_latency,
-                                     radio_latency=self.config.radio_latency)
-        division = self.config.division or (
-            "A" if self.perception.field.field_length > 10 else "B")
+        self.perception = Perception(
+            our_color,
+            field,
+            vision_latency=self.config.vision_latency,
+            radio_latency=self.config.radio_latency,
+        )
+        division = self.config.division or ("A" if self.perception.field.field_length > 10 else "B")
         self.game_tracker = GameStateTracker(our_color, division)
         self.predicates = WorldPredicates()
         self.playbook = load_playbook(self.config.playbook)
         missing = tactic_registry.check_all(
-            [*(call.name for play in self.playbook.plays for role in play.roles
-               for call in role.tactics), *(call.name for call in self.playbook.fill), "goalie"])
+            [
+                *(
+                    call.name
+                    for play in self.playbook.plays
+                    for role in play.roles
+                    for call in role.tactics
+                ),
+                *(call.name for call in self.playbook.fill),
+                "goalie",
+            ]
+        )
         if missing:
-            raise ValueError(f"playbook {self.config.playbook} uses unimplemented tactics: "
-                             f"{', '.join(missing)}")
+            raise ValueError(
+                f"playbook {self.config.playbook} uses unimplemented tactics: {', '.join(missing)}"
+            )
         self.selector = PlaySelector(self.playbook, self._rng_select)
         if self.config.weights is not None:
             self.selector.load_weights(self.config.weights)
@@ -101,6 +119,7 @@ class Team:
         self._calls: dict[int, Any] = {}
         self._goalie: Tactic | None = None
         self._assignment: dict[int, int] = {}  # role number -> robot id
+        self._oroles: dict[int, int] = {}  # opponent role number -> their robot id
         self._active_status: TacticStatus | None = None
         self._active_step: int | None = None
         self._scores = (0, 0)
@@ -108,8 +127,12 @@ class Team:
         self.frames = 0
 
     # ------------------------------------------------------------------------------------------
-    def step(self, packets: Iterable = (), referee: referee_pb2.Referee | None = None,
-             now: float | None = None) -> TeamOutput:
+    def step(
+        self,
+        packets: Iterable = (),
+        referee: referee_pb2.Referee | None = None,
+        now: float | None = None,
+    ) -> TeamOutput:
         """One frame: apply the new vision packets and the latest referee message."""
         self.frames += 1
         for packet in packets:
@@ -124,17 +147,35 @@ class Team:
         state_name = game_state_name(game.phase.value, game.ours)
         field_robots = [r for r in world.ours if r.robot_id != game.our_goalie]
         decision = self.selector.update(
-            t, self.predicates.evaluator(), game_state=state_name,
-            active_status=self._active_status, active_step=self._active_step,
+            t,
+            self.predicates.evaluator(),
+            game_state=state_name,
+            active_status=self._active_status,
+            active_step=self._active_step,
             n_field_robots=len(field_robots),
         )
         self._update_roles(decision)
-        ctx = TacticContext(world=world, game=game, t=t, shared=self.shared,
-                            goalie_id=game.our_goalie, rng=self._rng_tactics)
-        ctx.orole_robots = assign_opponent_roles(world, game, decision.oroles)
-        roles = [(n, self._roles[n]) for n in sorted(self._roles)]
-        self._assignment = self.assigner.assign(ctx, roles, field_robots, self._assignment,
-                                                active_role=decision.active_role)
+        ctx = TacticContext(
+            world=world,
+            game=game,
+            t=t,
+            shared=self.shared,
+            goalie_id=game.our_goalie,
+            rng=self._rng_tactics,
+        )
+        oroles = assign_opponent_roles(world, game, decision.oroles, previous=self._oroles)
+        self._oroles = oroles.robots
+        ctx.orole_robots = dict(oroles.robots)
+        assignment = self.assigner.assign(
+            ctx,
+            dict(self._roles),
+            active_role=decision.active_role or 1,
+            offense=bool(self.predicates.offense),
+            robots=field_robots,
+            current=self._assignment,
+            new_play=decision.new_play,
+        )
+        self._assignment = dict(assignment.robots)
         ctx.role_robots = dict(self._assignment)
         intents: dict[int, Intent] = {}
         labels: dict[int, str] = {}
@@ -160,11 +201,22 @@ class Team:
         self.passes.expire(t)
         self.perception.record_commands(commands)
         debug = {
-            "t": t, "game": {"phase": game.phase.value, "ours": game.ours},
-            "play": decision.debug, "roles": labels,
-            "intents": {rid: {"pos": it.pos, "heading": it.heading, "label": it.label,
-                              "kick": it.kick_speed} for rid, it in intents.items()},
-            "navigation": nav_debug, "predicates": self.predicates.debug(),
+            "t": t,
+            "game": {"phase": game.phase.value, "ours": game.ours},
+            "play": decision.debug,
+            "roles": labels,
+            "intents": {
+                rid: {
+                    "pos": it.pos,
+                    "heading": it.heading,
+                    "label": it.label,
+                    "kick": it.kick_speed,
+                }
+                for rid, it in intents.items()
+            },
+            "navigation": nav_debug,
+            "predicates": self.predicates.debug(),
+            "assignment": assignment.debug,
         }
         return TeamOutput(commands, world, game, debug)
 
@@ -178,8 +230,12 @@ class Team:
         for role in decision.roles:
             call = role.tactic(decision.step)
             old = self._calls.get(role.number)
-            keep = (not decision.new_play and old is not None and old.same_call(call)
-                    and role.number in self._roles)
+            keep = (
+                not decision.new_play
+                and old is not None
+                and old.same_call(call)
+                and role.number in self._roles
+            )
             roles[role.number] = self._roles[role.number] if keep else tactic_registry.build(call)
             calls[role.number] = call
         self._roles, self._calls = roles, calls
@@ -199,12 +255,19 @@ class Team:
             return cmds, {"halt": True}
         targets = []
         for rid, it in intents.items():
-            targets.append(NavTarget(
-                rid, it.pos, it.heading, avoid_ball=it.avoid_ball, max_speed=it.max_speed,
-                is_goalie=rid == game.our_goalie,
-                allow_own_defense_area=it.allow_own_defense_area,
-                allow_their_defense_area=it.allow_their_defense_area, priority=it.priority,
-            ))
+            targets.append(
+                NavTarget(
+                    rid,
+                    it.pos,
+                    it.heading,
+                    avoid_ball=it.avoid_ball,
+                    max_speed=it.max_speed,
+                    is_goalie=rid == game.our_goalie,
+                    allow_own_defense_area=it.allow_own_defense_area,
+                    allow_their_defense_area=it.allow_their_defense_area,
+                    priority=it.priority,
+                )
+            )
         out = self.navigator.step(world, targets, rules)
         commands = []
         for c in out.commands:
@@ -212,13 +275,19 @@ class Team:
             # The rules forbid playing the ball in STOP; navigation keeps the distance and this
             # keeps the kicker and dribbler off.
             playing = not game.stopped
-            commands.append(RobotCommand(
-                c.robot_id, c.forward, c.left, c.angular,
-                kick_speed=it.kick_speed if playing else 0.0,
-                kick_angle_deg=it.kick_angle_deg,
-                dribbler_rpm=it.dribbler_rpm if playing or game.is_(Phase.BALL_PLACEMENT, True)
-                else 0.0,
-            ))
+            commands.append(
+                RobotCommand(
+                    c.robot_id,
+                    c.forward,
+                    c.left,
+                    c.angular,
+                    kick_speed=it.kick_speed if playing else 0.0,
+                    kick_angle_deg=it.kick_angle_deg,
+                    dribbler_rpm=it.dribbler_rpm
+                    if playing or game.is_(Phase.BALL_PLACEMENT, True)
+                    else 0.0,
+                )
+            )
         paths = {rid: np.round(p, 3).tolist() for rid, p in out.paths.items()}
         return commands, {"paths": paths, **out.debug}
 

@@ -1,0 +1,531 @@
+"""The navigator: one call per frame turns the whole team's targets into velocity commands.
+
+    nav = Navigator(field, rng=np.random.default_rng(seed))
+    out = nav.step(world, [NavTarget(0, (1.0, 2.0), heading=0.0), ...], NavigationRules.stop())
+    out.commands   # RobotCommand per target: forward/left/angular set, kick/dribble left at 0
+    out.paths      # robot id -> (k, 2) planned polyline, for the viewer and the log
+
+Per frame:
+1. Obstacles for the whole team at once (`_Frame`): every robot as a disc (a moving robot as a
+   chain of discs covering where it will be within `sweep_time_*` at constant velocity), the
+   goals, the defense areas, the field boundary, and the game state's zones from
+   `NavigationRules`; plus, for each of our robots, which of them apply to it (not itself, not its
+   own defense area if it is the goalie, no ball zone for an exempt kicker, ...).
+2. Every target inside an obstacle is moved to the nearest free point, and every robot's straight
+   line to its target is checked, in one query each for the whole team.
+3. Robots whose line is blocked plan with ERRT (`errt.Planner`), each with its own waypoint cache.
+4. Each robot's next command comes from the synchronized trapezoidal profile (`motion`) toward
+   its next waypoint; at an intermediate waypoint the profile aims beyond it by the braking
+   distance of the speed the turn there allows, so the robot does not stop at every corner.
+5. The dynamic safety search (`safety`) checks all commands together and replaces unsafe ones.
+6. World velocities become local (forward, left) commands.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from smallsize.geom import FieldGeometry
+from smallsize.navigation.errt import ERRTParams, Planner, PlanResult, WaypointCache
+from smallsize.navigation.motion import (
+    MotionLimits,
+    MotionParams,
+    next_angular_velocity,
+    next_velocity,
+)
+from smallsize.navigation.obstacles import ObstacleSet, box_from_rect, stadium
+from smallsize.navigation.rules import NavigationRules
+from smallsize.navigation.safety import SafetyParams, StaticObstacles, safety_search
+from smallsize.world.command import RobotCommand
+from smallsize.world.state import WorldState
+
+__all__ = ["NavOutput", "NavTarget", "NavigationParams", "Navigator"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class NavTarget:
+    """Where one of our robots should go, and how (team-normalized frame, SI)."""
+
+    robot_id: int
+    pos: tuple[float, float]
+    heading: float | None = None  # rad; None keeps the current heading
+    avoid_ball: bool = False  # keep off the ball (driving around it to get behind it)
+    max_speed: float | None = None  # m/s, on top of the robot's and the rules' limits
+    is_goalie: bool = False  # may enter our defense area; exempt from the penalty line
+    allow_own_defense_area: bool = False
+    allow_their_defense_area: bool = False
+    priority: int = 0  # higher goes first in the safety search (ties: list order)
+
+    def __post_init__(self) -> None:
+        p = tuple(float(v) for v in np.asarray(self.pos, dtype=np.float64).reshape(-1))
+        if len(p) != 2 or not all(math.isfinite(v) for v in p):
+            raise ValueError(f"NavTarget {self.robot_id}: pos must be 2 finite numbers, got {p}")
+        object.__setattr__(self, "pos", p)
+        if self.heading is not None and not math.isfinite(self.heading):
+            raise ValueError(f"NavTarget {self.robot_id}: heading must be finite or None")
+        if self.max_speed is not None and not self.max_speed > 0.0:
+            raise ValueError(f"NavTarget {self.robot_id}: max_speed must be positive")
+
+
+@dataclass(frozen=True)
+class NavigationParams:
+    """Navigation settings (m, s, m/s). Each one-line comment says why the value is what it is."""
+
+    errt: ERRTParams = field(default_factory=ERRTParams)
+    safety: SafetyParams = field(default_factory=SafetyParams)
+    motion: MotionParams = field(default_factory=MotionParams)
+    # Gap kept between robot edges on planned paths: tracking error and vision noise live here
+    # (the safety search keeps its own, smaller margin as the hard limit).
+    robot_margin: float = 0.04
+    # A moving opponent blocks where it will be within this time at constant velocity.
+    sweep_time_theirs: float = 0.4
+    # Our own robots need none: the safety search knows their commands, and a sweep would block
+    # the ground a teammate may not take after all (and costs planning time).
+    sweep_time_ours: float = 0.0
+    sweep_min_speed: float = 0.15  # slower robots count as standing (vision noise)
+    ball_margin: float = 0.03  # kept between robot edge and ball surface when avoiding the ball
+    # Kept beyond the rules' zones (ball distance, defense areas, placement, halves), so that
+    # tracking error never takes the robot across a rule line.
+    zone_margin: float = 0.06
+    field_margin: float = 0.1  # how far past the field lines a robot centre may go
+    wall_margin: float = 0.03  # kept from the boundary wall (also caps field_margin)
+    # Planned this far below a rule speed limit (STOP's 1.5 m/s): the robot overshoots commands
+    # briefly when a limit starts, and the referee measures with noisy vision.
+    speed_limit_margin: float = 0.25
+    frame_dt: float = 1.0 / 60.0  # s, the control period (one vision frame)
+    # The profile starts from the velocity commanded last frame, not the measured one, while the
+    # two agree this well (m/s, rad/s): the measured velocity lags the setpoint by a few cm/s,
+    # and starting from it every frame would brake too gently and overshoot (the firmware ramps
+    # from its setpoint the same way). Further off (pushed, blocked), the measurement wins.
+    setpoint_tolerance: float = 0.3
+    angular_setpoint_tolerance: float = 1.0
+    use_safety: bool = True  # run the dynamic safety search (off only for experiments)
+
+
+@dataclass(frozen=True)
+class NavOutput:
+    """One frame's result."""
+
+    commands: tuple[RobotCommand, ...]  # one per target whose robot is on the field
+    paths: dict[int, np.ndarray]  # robot id -> (k, 2) polyline from the robot to its goal
+    goals: dict[
+        int, np.ndarray
+    ]  # robot id -> the goal used (the target, or the nearest free point)
+    debug: dict  # for the viewer and the log (JSON-friendly)
+
+
+# Column kinds of the team-wide obstacle set, for the per-robot masks.
+_ROBOT, _BALL, _KEEPOUT, _CIRCLE, _PLACE = range(5)
+_GOAL, _OWN_DA, _THEIR_DA, _PLACE_BOX = range(5, 9)
+_KEEP_IN, _OWN_HALF, _PENALTY = range(9, 12)
+_N_KINDS = 12
+
+
+class Navigator:
+    """ERRT + motion profiles + dynamic safety search for the whole team, once per frame.
+
+    Owns the per-robot waypoint caches and the random generator (pass one derived from the match
+    seed: the same seed and inputs give the same commands).
+    """
+
+    def __init__(
+        self,
+        field: FieldGeometry,
+        params: NavigationParams | None = None,
+        limits: MotionLimits | None = None,
+        rng: np.random.Generator | None = None,
+    ) -> None:
+        self.field = field
+        self.params = params or NavigationParams()
+        self.limits = limits or MotionLimits()
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.planner = Planner(self.params.errt)
+        self.caches: dict[int, WaypointCache] = {}
+        # robot id -> (time, vx, vy, omega) commanded last frame, for the profiles' start
+        self._setpoints: dict[int, tuple[float, float, float, float]] = {}
+        self._static_for: FieldGeometry | None = None
+        self._set_field(field)
+
+    # ----- static parts of the field ------------------------------------------------------
+
+    def _set_field(self, f: FieldGeometry) -> None:
+        prm, r = self.params, self.limits.radius
+        self.field = f
+        hl, hw = f.half_length, f.half_width
+        x_lim = min(hl + prm.field_margin, hl + f.boundary_width_goal_line - r - prm.wall_margin)
+        y_lim = min(hw + prm.field_margin, hw + f.boundary_width - r - prm.wall_margin)
+        self._keep_in = np.array(
+            [[1.0, 0.0, x_lim], [-1.0, 0.0, x_lim], [0.0, 1.0, y_lim], [0.0, -1.0, y_lim]]
+        )
+        self._bounds = (-x_lim, x_lim, -y_lim, y_lim)
+        gw, depth, th = f.goal_width / 2.0, f.goal_depth, f.goal_wall_thickness
+        self._goals = np.array(
+            [
+                box_from_rect(-hl - depth - th, -hl, -gw - th, gw + th, r),
+                box_from_rect(hl, hl + depth + th, -gw - th, gw + th, r),
+            ]
+        )
+        self._own_da = f.our_defense_area
+        self._their_da = f.their_defense_area
+        # The safety search's walls: the carpet's boundary wall and the goals' three walls each.
+        wx, wy = hl + f.boundary_width_goal_line - r, hw + f.boundary_width - r
+        walls = []
+        for s in (-1.0, 1.0):
+            back = s * (hl + depth)
+            xs = sorted((back, back + s * th))
+            walls.append((xs[0] - r, xs[1] + r, -gw - th - r, gw + th + r))
+            xs = sorted((s * hl, back + s * th))
+            walls.append((xs[0] - r, xs[1] + r, gw - r, gw + th + r))
+            walls.append((xs[0] - r, xs[1] + r, -gw - th - r, -gw + r))
+        self._safety_static = StaticObstacles((-wx, wx, -wy, wy), np.array(walls))
+        self._static_for = f
+
+    # ----- the frame ----------------------------------------------------------------------
+
+    def obstacles_for(
+        self, world: WorldState, target: NavTarget, rules: NavigationRules | None = None
+    ) -> ObstacleSet:
+        """The obstacle set robot `target.robot_id` plans in this frame (tests, tools, bench)."""
+        if world.field is not self._static_for and world.field != self._static_for:
+            self._set_field(world.field)
+        robot = world.our_robot(target.robot_id)
+        if robot is None:
+            raise KeyError(f"robot {target.robot_id} is not in world.ours")
+        frame = _Frame(self, world, [(target, robot)], rules or NavigationRules())
+        return frame.obstacles.subset(frame.masks[0])
+
+    def step(
+        self,
+        world: WorldState,
+        targets: Sequence[NavTarget],
+        rules: NavigationRules | None = None,
+    ) -> NavOutput:
+        """Velocity commands for every target whose robot is on the field."""
+        t_start = time.perf_counter()
+        rules = rules or NavigationRules()
+        if world.field is not self._static_for and world.field != self._static_for:
+            self._set_field(world.field)
+        prm, lim = self.params, self.limits
+        ours = {r.robot_id: r for r in world.ours}
+        active: list[tuple[NavTarget, object]] = []
+        skipped = []
+        for tg in targets:
+            robot = ours.get(tg.robot_id)
+            if robot is None or not math.isfinite(
+                float(robot.pos[0] + robot.pos[1] + robot.vel[0] + robot.vel[1])
+                + robot.heading
+                + robot.omega
+            ):
+                skipped.append(tg.robot_id)
+                continue
+            active.append((tg, robot))
+        if skipped:
+            log.debug("navigation: no usable state for robots %s", skipped)
+        if rules.halt:
+            cmds = tuple(RobotCommand(tg.robot_id) for tg, _ in active)
+            return NavOutput(cmds, {}, {}, {"halt": True, "skipped": skipped})
+        n = len(active)
+        if n == 0:
+            return NavOutput((), {}, {}, {"skipped": skipped})
+
+        frame = _Frame(self, world, active, rules)
+        starts = np.array([r.pos for _, r in active], dtype=np.float64)
+        goals = np.array([tg.pos for tg, _ in active], dtype=np.float64)
+        # Goals inside obstacles move to the nearest free point, and every straight line is
+        # checked: one query for the team (a zero-length ray at a goal says whether it is free).
+        obs, masks = frame.obstacles, frame.masks
+        t = obs.ray_cast(
+            np.concatenate([starts, goals]),
+            np.concatenate([goals, goals]),
+            np.concatenate([masks, masks]),
+        )
+        moved = {}
+        inside = np.flatnonzero(t[n:] < 1.0)
+        for i in inside:
+            goals[i] = obs.nearest_free(goals[i], masks[i], prm.errt.goal_clearance)
+            moved[active[i][0].robot_id] = goals[i].copy()
+        direct = t[:n] >= 1.0
+        if len(inside):
+            direct[inside] = obs.ray_cast(starts[inside], goals[inside], masks[inside]) >= 1.0
+        # ERRT for the blocked ones, all in lockstep.
+        paths: dict[int, np.ndarray] = {}
+        for i in np.flatnonzero(direct):
+            paths[active[i][0].robot_id] = np.stack([starts[i], goals[i]])
+        plans: dict[int, PlanResult] = {}
+        blocked = np.flatnonzero(~direct)
+        if len(blocked):
+            caches = []
+            for i in blocked:
+                rid = active[i][0].robot_id
+                if rid not in self.caches:
+                    self.caches[rid] = WaypointCache(prm.errt.cache_size)
+                caches.append(self.caches[rid])
+            results = self.planner.plan_many(
+                starts[blocked], goals[blocked], obs, self.rng, caches, masks[blocked], True
+            )
+            for i, res in zip(blocked, results, strict=True):
+                rid = active[i][0].robot_id
+                plans[rid] = res
+                paths[rid] = res.path
+
+        # Motion: the profile toward the next waypoint, for each robot.
+        dt = prm.frame_dt
+        mp = prm.motion
+        a_plan = lim.max_accel * mp.accel_fraction
+        v_rule = (
+            math.inf if rules.speed_limit is None else rules.speed_limit - prm.speed_limit_margin
+        )
+        v_caps = np.empty(n)
+        v_start = np.empty((n, 2))  # the velocity each robot's ramp starts from this frame
+        desired = np.empty((n, 2))
+        omega = np.empty(n)
+        for i, (tg, robot) in enumerate(active):
+            v_cap = min(lim.max_speed * mp.speed_fraction, v_rule)
+            if tg.max_speed is not None:
+                v_cap = min(v_cap, tg.max_speed)
+            v_cap = max(v_cap, 0.05)
+            v_caps[i] = v_cap
+            aim = _aim_point(paths[tg.robot_id], v_cap, a_plan, mp.corner_speed_fraction)
+            pos = (float(robot.pos[0]), float(robot.pos[1]))
+            vel = (float(robot.vel[0]), float(robot.vel[1]))
+            w0 = float(robot.omega)
+            sp = self._setpoints.get(tg.robot_id)
+            if sp is not None and 0.0 < world.t - sp[0] <= 2.5 * dt:
+                if math.hypot(sp[1] - vel[0], sp[2] - vel[1]) <= prm.setpoint_tolerance:
+                    vel = (sp[1], sp[2])
+                if abs(sp[3] - w0) <= prm.angular_setpoint_tolerance:
+                    w0 = sp[3]
+            v_start[i] = vel
+            desired[i] = next_velocity(pos, vel, aim, v_cap, a_plan, dt, mp.sync_iterations)
+            heading_goal = robot.heading if tg.heading is None else tg.heading
+            omega[i] = next_angular_velocity(
+                robot.heading,
+                w0,
+                heading_goal,
+                lim.max_angular_speed * mp.angular_speed_fraction,
+                lim.max_angular_accel * mp.angular_accel_fraction,
+                dt,
+            )
+
+        # Dynamic safety search over the whole team.
+        changed: list[int] = []
+        unsafe: list[int] = []
+        t_safety = time.perf_counter()
+        if prm.use_safety:
+            order = sorted(range(n), key=lambda i: (-active[i][0].priority, i))
+            # From the setpoint, like the profiles: braking commanded relative to the lagging
+            # measurement would brake more gently than the search assumes.
+            res = safety_search(
+                starts,
+                v_start,
+                desired,
+                np.full(n, lim.max_accel),
+                np.full(n, lim.max_brake),
+                v_caps,
+                np.full(n, lim.radius),
+                np.array(order),
+                frame.others_pos,
+                frame.others_vel,
+                frame.others_radius,
+                self._safety_static,
+                dt,
+                self.rng,
+                prm.safety,
+            )
+            desired = res.commands
+            changed = [active[i][0].robot_id for i in np.flatnonzero(res.changed)]
+            unsafe = [active[i][0].robot_id for i in np.flatnonzero(res.unsafe)]
+        t_safety = time.perf_counter() - t_safety
+
+        cmds = []
+        for i, (tg, robot) in enumerate(active):
+            self._setpoints[tg.robot_id] = (
+                world.t,
+                float(desired[i, 0]),
+                float(desired[i, 1]),
+                float(omega[i]),
+            )
+            c, s = math.cos(robot.heading), math.sin(robot.heading)
+            vx, vy = float(desired[i, 0]), float(desired[i, 1])
+            cmds.append(
+                RobotCommand(
+                    tg.robot_id, forward=c * vx + s * vy, left=-s * vx + c * vy, angular=omega[i]
+                )
+            )
+        debug = {
+            "paths": [{"robot_id": rid, "points": p.round(4).tolist()} for rid, p in paths.items()],
+            "goals_moved": {rid: g.round(4).tolist() for rid, g in moved.items()},
+            "planned": sorted(plans),
+            "failed": sorted(rid for rid, p in plans.items() if not p.reached),
+            "safety_changed": changed,
+            "safety_unsafe": unsafe,
+            "skipped": skipped,
+            "safety_ms": round(t_safety * 1e3, 4),
+            "ms": round((time.perf_counter() - t_start) * 1e3, 4),
+        }
+        goals_used = {tg.robot_id: goals[i].copy() for i, (tg, _) in enumerate(active)}
+        return NavOutput(tuple(cmds), paths, goals_used, debug)
+
+
+def _aim_point(path: np.ndarray, v_cap: float, a: float, corner_fraction: float):
+    """Where the profile should head: the next waypoint, or beyond it at a corner.
+
+    At an intermediate waypoint the robot may pass at the speed the turn allows,
+    v = v_cap * corner_fraction * (1 + cos(turn)) / 2, but no faster than it can still stop
+    within the rest of the path; aiming that speed's braking distance beyond the waypoint makes
+    the profile arrive there with about that speed.
+    """
+    if len(path) < 2:
+        return (float(path[0, 0]), float(path[0, 1]))
+    wp = path[1]
+    if len(path) == 2:
+        return (float(wp[0]), float(wp[1]))
+    d1 = wp - path[0]
+    d2 = path[2] - wp
+    l1, l2 = math.hypot(d1[0], d1[1]), math.hypot(d2[0], d2[1])
+    if l1 < 1e-6 or l2 < 1e-6:
+        return (float(wp[0]), float(wp[1]))
+    cos_turn = (d1[0] * d2[0] + d1[1] * d2[1]) / (l1 * l2)
+    rest = float(np.hypot(*np.diff(path[1:], axis=0).T).sum())
+    v = min(v_cap * corner_fraction * 0.5 * (1.0 + cos_turn), math.sqrt(2.0 * a * rest))
+    extra = v * v / (2.0 * a)
+    return (float(wp[0] + d1[0] / l1 * extra), float(wp[1] + d1[1] / l1 * extra))
+
+
+class _Frame:
+    """The team-wide obstacle set of one frame and each robot's mask over it."""
+
+    def __init__(
+        self,
+        nav: Navigator,
+        world: WorldState,
+        active: list[tuple[NavTarget, object]],
+        rules: NavigationRules,
+    ) -> None:
+        prm, r_self = nav.params, nav.limits.radius
+        f = world.field
+        # All robots, ours first: positions, velocities, radii (robots are all rule-sized).
+        robots = list(world.ours) + list(world.theirs)
+        n_ours = len(world.ours)
+        if robots:
+            rp = np.concatenate([r.pos for r in robots]).astype(np.float64).reshape(-1, 2)
+            rv = np.concatenate([r.vel for r in robots]).astype(np.float64).reshape(-1, 2)
+        else:
+            rp = rv = np.zeros((0, 2))
+        ok = np.isfinite(rp).all(axis=1)
+        rv[~np.isfinite(rv)] = 0.0
+        is_ours = np.arange(len(robots)) < n_ours
+        index_of = {robots[k].robot_id: k for k in range(n_ours)}
+        self_idx = np.array([index_of[tg.robot_id] for tg, _ in active], dtype=np.int64)
+        # The safety search predicts everyone it does not drive at constant velocity.
+        other = ok.copy()
+        other[self_idx] = False
+        self.others_pos = rp[other]
+        self.others_vel = rv[other]
+        self.others_radius = np.full(int(other.sum()), f.max_robot_radius)
+
+        # Each robot is a disc; a moving one is the stadium its disc sweeps within the
+        # look-ahead at constant velocity (the end discs plus the box between them).
+        base = f.max_robot_radius + r_self + prm.robot_margin
+        sweep_t = np.where(is_ours, prm.sweep_time_ours, prm.sweep_time_theirs)
+        speed = np.hypot(rv[:, 0], rv[:, 1])
+        moving = ok & (speed > prm.sweep_min_speed) & (sweep_t > 0.0)
+        idx_all = np.flatnonzero(ok)
+        idx_mov = np.flatnonzero(moving)
+        ends = rp[idx_mov] + rv[idx_mov] * sweep_t[idx_mov, None]
+        discs = [
+            np.column_stack([rp[idx_all], np.full(len(idx_all), base)]),
+            np.column_stack([ends, np.full(len(idx_mov), base)]),
+        ]
+        kinds = [np.full(len(idx_all) + len(idx_mov), _ROBOT)]
+        owners = [np.concatenate([idx_all, idx_mov])]
+        sweep_box = np.empty((len(idx_mov), 6))
+        if len(idx_mov):
+            u = rv[idx_mov] / speed[idx_mov, None]
+            sweep_box[:, 0:2] = 0.5 * (rp[idx_mov] + ends)
+            sweep_box[:, 2:4] = u
+            sweep_box[:, 4] = 0.5 * speed[idx_mov] * sweep_t[idx_mov]
+            sweep_box[:, 5] = base
+        ball = np.asarray(world.ball.pos[:2], dtype=np.float64)
+        ball_ok = bool(np.all(np.isfinite(ball)))
+
+        def add_discs(rows, kind):
+            rows = np.asarray(rows, dtype=np.float64).reshape(-1, 3)
+            discs.append(rows)
+            kinds.append(np.full(len(rows), kind))
+            owners.append(np.full(len(rows), -1))
+
+        if ball_ok and any(tg.avoid_ball for tg, _ in active):
+            add_discs([ball[0], ball[1], f.ball_radius + r_self + prm.ball_margin], _BALL)
+        if ball_ok and rules.ball_keepout is not None:
+            add_discs([ball[0], ball[1], rules.ball_keepout + r_self + prm.zone_margin], _KEEPOUT)
+        if rules.center_circle:
+            add_discs([0.0, 0.0, f.center_circle_radius + r_self + prm.zone_margin], _CIRCLE)
+        boxes = [sweep_box, nav._goals]
+        box_kinds = [np.full(len(idx_mov), _ROBOT), np.full(2, _GOAL)]
+        box_owner = np.concatenate([idx_mov, np.full(len(nav._goals), -1)])
+        da = nav._own_da
+        grow = r_self + prm.zone_margin
+        boxes.append(np.array([box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow)]))
+        box_kinds.append(np.array([_OWN_DA]))
+        da = nav._their_da
+        grow_t = grow + rules.their_defense_area_distance
+        boxes.append(np.array([box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow_t)]))
+        box_kinds.append(np.array([_THEIR_DA]))
+        if rules.placement is not None:
+            pd, pb = stadium(
+                rules.placement[0],
+                rules.placement[1],
+                rules.placement_distance + r_self + prm.zone_margin,
+            )
+            add_discs(pd, _PLACE)
+            boxes.append(pb)
+            box_kinds.append(np.array([_PLACE_BOX]))
+        planes = [nav._keep_in]
+        plane_kinds = [np.full(4, _KEEP_IN)]
+        if rules.own_half:
+            planes.append(np.array([[1.0, 0.0, -(r_self + prm.zone_margin)]]))
+            plane_kinds.append(np.array([_OWN_HALF]))
+        if rules.penalty_line_x is not None:
+            side = rules.penalty_side  # -1: keep x <= line - r; +1: keep x >= line + r
+            edge = r_self + prm.zone_margin
+            planes.append(
+                np.array([[-side * 1.0, 0.0, -side * (rules.penalty_line_x + side * edge)]])
+            )
+            plane_kinds.append(np.array([_PENALTY]))
+        disc_arr = np.concatenate(discs)
+        box_arr = np.concatenate(boxes)
+        plane_arr = np.concatenate(planes)
+        kind = np.concatenate([*kinds, *box_kinds, *plane_kinds])
+        n_fixed_boxes = len(box_arr) - len(box_owner)
+        owner_all = np.concatenate(
+            [*owners, box_owner, np.full(n_fixed_boxes + len(plane_arr), -1)]
+        )
+        self.obstacles = ObstacleSet(disc_arr, box_arr, plane_arr, bounds=nav._bounds)
+        self.kind = kind
+
+        # Masks: which columns apply to which of the active robots. A table of which kinds
+        # apply to each robot, then every column by its kind, minus the robot's own disc(s).
+        allowed = np.ones((len(active), _N_KINDS), dtype=bool)
+        for i, (tg, _) in enumerate(active):
+            a = allowed[i]
+            a[_BALL] = tg.avoid_ball
+            if not rules.binds(tg.robot_id):
+                a[[_KEEPOUT, _CIRCLE, _PLACE, _PLACE_BOX, _OWN_HALF, _PENALTY]] = False
+            if tg.is_goalie or tg.allow_own_defense_area:
+                a[_OWN_DA] = False
+            if tg.allow_their_defense_area:
+                a[_THEIR_DA] = False
+            if tg.is_goalie:
+                a[_PENALTY] = False
+        masks = allowed[:, kind]
+        masks &= owner_all[None, :] != self_idx[:, None]
+        self.masks = masks

@@ -2,6 +2,7 @@
 
 smallsize log info FILE [--json]
 smallsize log dump FILE [--type vision|referee|tracker] [--limit N]
+smallsize log track IN -o OUT [--color blue|yellow] [--with-input] [--json]
 smallsize bench NAME [--json-out PATH] [bench args...]
 smallsize bench --list
 """
@@ -340,6 +341,59 @@ def _cmd_log_dump(args: argparse.Namespace) -> int:
         return 1
 
 
+# -- log track -------------------------------------------------------------------------------
+
+
+def _cmd_log_track(args: argparse.Namespace) -> int:
+    # perception is imported here: `log info` and `log dump` need none of it
+    from smallsize.perception import BLUE, YELLOW
+    from smallsize.perception.logtrack import track_log
+
+    if os.path.abspath(args.file) == os.path.abspath(args.output):
+        print("smallsize: log track: OUT must differ from IN", file=sys.stderr)
+        return 2
+    try:
+        summary = track_log(
+            args.file,
+            args.output,
+            our_color=BLUE if args.color == "blue" else YELLOW,
+            include_input=args.with_input,
+        )
+    except LogFormatError as e:
+        print(f"smallsize: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:
+        print(f"smallsize: log track: {e}", file=sys.stderr)
+        return 1
+    d = summary.to_dict()
+    if args.json:
+        print(json.dumps(d))
+    else:
+        w = sys.stdout.write
+        w(f"tracked:           {d['input']} -> {d['output']}\n")
+        w(f"vision packets:    {d['vision_packets']} of {d['records']} records\n")
+        w(f"tracker frames:    {d['frames_written']} (type 5 records)\n")
+        w(f"robots tracked:    {d['robots_tracked']}\n")
+        w(f"kicks:             {len(d['kicks'])}\n")
+        for k in d["kicks"]:
+            kind = "chip" if k["chip"] else "flat"
+            w(
+                f"  t={k['t_from_start']:.3f} s  {kind}  by {k['robot'] or '?'}  "
+                f"{k['speed']:.2f} m/s  dir {k['direction']:.3f} rad\n"
+            )
+        skipped = {
+            k: v
+            for k, v in d["counters"].items()
+            if k not in ("packets", "detection_frames", "geometry_updates")
+        }
+        if skipped:
+            w(f"counters:          {skipped}\n")
+    sys.stdout.flush()
+    if summary.error:
+        print(f"smallsize: {summary.error}", file=sys.stderr)
+    return 1 if summary.error or summary.bad_payloads else 0
+
+
 # -- bench -----------------------------------------------------------------------------------
 
 
@@ -486,6 +540,19 @@ def _parser() -> argparse.ArgumentParser:
     dump.add_argument("--type", choices=sorted([*_DUMP_TYPES, "debug"]),
                       help="only this stream (debug: the team's annotations)")
     dump.add_argument("--limit", type=int, metavar="N", help="stop after N messages")
+    track = log_commands.add_parser(
+        "track",
+        help="run the tracker over a log and write its output as tracker records",
+        description="Track every vision packet of IN and write one TrackerWrapperPacket "
+        "record (type 5) per vision frame into OUT, with KickedBall for detected kicks.",
+    )
+    track.add_argument("file", metavar="IN")
+    track.add_argument("-o", "--output", required=True, metavar="OUT", help="new log file")
+    track.add_argument(
+        "--color", choices=("blue", "yellow"), default="blue", help="our team (default blue)"
+    )
+    track.add_argument("--with-input", action="store_true", help="copy IN's records into OUT too")
+    track.add_argument("--json", action="store_true", help="print the summary as one JSON object")
 
     bench = commands.add_parser(
         "bench",
@@ -514,6 +581,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "log":
             if args.log_command == "info":
                 return _cmd_log_info(args)
+            if args.log_command == "track":
+                return _cmd_log_track(args)
             return _cmd_log_dump(args)
         return _cmd_bench(args, extra)
     except BrokenPipeError:

@@ -7,11 +7,24 @@ from smallsize.world.game_state import BLUE, YELLOW, GameStateTracker, Phase
 Cmd = referee_pb2.Referee.Command
 
 
-def ref(command, counter, *, blue_positive=True, placement=None, next_command=None,
-        goalie_yellow=1, goalie_blue=2):
-    msg = referee_pb2.Referee(packet_timestamp=0, stage=1, command=command,
-                              command_counter=counter, command_timestamp=0,
-                              blue_team_on_positive_half=blue_positive)
+def ref(
+    command,
+    counter,
+    *,
+    blue_positive=True,
+    placement=None,
+    next_command=None,
+    goalie_yellow=1,
+    goalie_blue=2,
+):
+    msg = referee_pb2.Referee(
+        packet_timestamp=0,
+        stage=1,
+        command=command,
+        command_counter=counter,
+        command_timestamp=0,
+        blue_team_on_positive_half=blue_positive,
+    )
     for info, keeper in ((msg.yellow, goalie_yellow), (msg.blue, goalie_blue)):
         info.name, info.score, info.red_cards, info.yellow_cards = "t", 0, 0, 0
         info.timeouts, info.timeout_time, info.goalkeeper = 4, 300_000_000, keeper
@@ -46,8 +59,17 @@ def test_their_free_kick_becomes_running_after_the_time_limit():
 
 def test_sides_goalies_and_placement_target_are_team_normalized():
     g = GameStateTracker(BLUE)
-    s = g.update(ref(Cmd.BALL_PLACEMENT_BLUE, 1, blue_positive=True, placement=(1000, -500),
-                     next_command=Cmd.DIRECT_FREE_BLUE), None, 0.0)
+    s = g.update(
+        ref(
+            Cmd.BALL_PLACEMENT_BLUE,
+            1,
+            blue_positive=True,
+            placement=(1000, -500),
+            next_command=Cmd.DIRECT_FREE_BLUE,
+        ),
+        None,
+        0.0,
+    )
     # Blue defends +x, so the vision frame is mirrored for us.
     assert s.we_defend_positive_x is True
     assert s.placement_target == pytest.approx([-1.0, 0.5])

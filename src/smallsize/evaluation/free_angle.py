@@ -109,19 +109,38 @@ def free_angle(point, seg_a, seg_b, obstacles, radius=0.09, facing=(0.0, 0.0)) -
     behind it see nothing. (0, 0) for a segment open on both sides.
     """
     obs, rad = _obstacles(obstacles, radius)
-    lo, hi = _widest(float(point[0]), float(point[1]), float(seg_a[0]), float(seg_a[1]),
-                     float(seg_b[0]), float(seg_b[1]), float(facing[0]), float(facing[1]),
-                     obs, rad)
+    lo, hi = _widest(
+        float(point[0]),
+        float(point[1]),
+        float(seg_a[0]),
+        float(seg_a[1]),
+        float(seg_b[0]),
+        float(seg_b[1]),
+        float(facing[0]),
+        float(facing[1]),
+        obs,
+        rad,
+    )
     return FreeAngle(lo, hi)
 
 
-def free_angle_widths(points, seg_a, seg_b, obstacles, radius=0.09,
-                      facing=(0.0, 0.0)) -> np.ndarray:
+def free_angle_widths(
+    points, seg_a, seg_b, obstacles, radius=0.09, facing=(0.0, 0.0)
+) -> np.ndarray:
     """(n, 2) [lo, hi] for many points at once (the evaluation fields' inner loop)."""
     obs, rad = _obstacles(obstacles, radius)
     pts = np.ascontiguousarray(np.asarray(points, float).reshape(-1, 2))
-    return _widest_many(pts, float(seg_a[0]), float(seg_a[1]), float(seg_b[0]),
-                        float(seg_b[1]), float(facing[0]), float(facing[1]), obs, rad)
+    return _widest_many(
+        pts,
+        float(seg_a[0]),
+        float(seg_a[1]),
+        float(seg_b[0]),
+        float(seg_b[1]),
+        float(facing[0]),
+        float(facing[1]),
+        obs,
+        rad,
+    )
 
 
 def aim_point(point, angle: float, seg_a, seg_b) -> np.ndarray:

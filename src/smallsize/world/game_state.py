@@ -105,8 +105,12 @@ class GameState:
     @property
     def stopped(self) -> bool:
         """Play is stopped for both teams (STOP or a prepare/placement of either team)."""
-        return self.phase in (Phase.STOP, Phase.KICKOFF_PREPARE, Phase.PENALTY_PREPARE,
-                              Phase.BALL_PLACEMENT)
+        return self.phase in (
+            Phase.STOP,
+            Phase.KICKOFF_PREPARE,
+            Phase.PENALTY_PREPARE,
+            Phase.BALL_PLACEMENT,
+        )
 
     def is_(self, phase: Phase, ours: bool | None = None) -> bool:
         return self.phase is phase and (ours is None or self.ours == ours)
@@ -142,8 +146,9 @@ class GameStateTracker:
     def _side(self, team: int | None) -> bool | None:
         return None if team is None else team == self.our_color
 
-    def update(self, referee: referee_pb2.Referee | None, ball: np.ndarray | None,
-               t: float) -> GameState:
+    def update(
+        self, referee: referee_pb2.Referee | None, ball: np.ndarray | None, t: float
+    ) -> GameState:
         if referee is None:
             return self.state
         command = referee.command
@@ -170,21 +175,33 @@ class GameStateTracker:
         next_phase = next_ours = None
         if referee.HasField("next_command"):
             next_phase, next_ours = self._phase_of(referee.next_command, upcoming=True)
-        us, them = ((referee.yellow, referee.blue) if self.our_color == YELLOW
-                    else (referee.blue, referee.yellow))
+        us, them = (
+            (referee.yellow, referee.blue)
+            if self.our_color == YELLOW
+            else (referee.blue, referee.yellow)
+        )
         self.state = GameState(
-            phase=phase, ours=ours, command=int(command),
-            command_counter=referee.command_counter, stage=int(referee.stage),
-            ball_in_play=phase is Phase.RUNNING, placement_target=target,
-            next_phase=next_phase, next_ours=next_ours,
-            our_goalie=us.goalkeeper, their_goalie=them.goalkeeper,
-            our_score=us.score, their_score=them.score,
+            phase=phase,
+            ours=ours,
+            command=int(command),
+            command_counter=referee.command_counter,
+            stage=int(referee.stage),
+            ball_in_play=phase is Phase.RUNNING,
+            placement_target=target,
+            next_phase=next_phase,
+            next_ours=next_ours,
+            our_goalie=us.goalkeeper,
+            their_goalie=them.goalkeeper,
+            our_score=us.score,
+            their_score=them.score,
             our_max_robots=us.max_allowed_bots if us.HasField("max_allowed_bots") else None,
             we_can_place_ball=us.can_place_ball if us.HasField("can_place_ball") else True,
             we_defend_positive_x=we_positive,
-            action_time_remaining=(referee.current_action_time_remaining / 1e6
-                                   if referee.HasField("current_action_time_remaining")
-                                   else None),
+            action_time_remaining=(
+                referee.current_action_time_remaining / 1e6
+                if referee.HasField("current_action_time_remaining")
+                else None
+            ),
             since_command=t - self._command_t,
         )
         return self.state

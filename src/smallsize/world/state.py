@@ -36,6 +36,9 @@ class BallState:
     visible: bool = True
     chipped: bool = False  # in a chip's flight or hops
     last_seen: float = 0.0
+    # (ours, robot_id) of the robot holding the ball in its dribbler, None when nobody does.
+    carrier: tuple[bool, int] | None = None
+    visibility: float = 1.0  # 0..1, share of recent frames in which the ball was seen
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,12 @@ class WorldState:
     ball_trajectory: Any = None
     # Whatever perception wants the viewer and the log to show (not read by decisions).
     debug: dict = field(default_factory=dict)
+    # Capture time (s, vision clock) of the newest camera frame behind this state; t is later
+    # by the latency perception predicted over (vision + radio).
+    t_capture: float = 0.0
+    frame_number: int = 0  # vision frames perception has assembled so far
+    # The latest detected kick while its ball is still moving (perception.KickEvent), else None.
+    kick: Any = None
 
     def our_robot(self, robot_id: int) -> RobotState | None:
         return next((r for r in self.ours if r.robot_id == robot_id), None)

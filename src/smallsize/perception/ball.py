@@ -1,0 +1,812 @@
+"""Ball tracking: candidate tracks, the primary ball, occlusion, dribbling, kicks and chips.
+
+Every ball detection either continues a track (nearest prediction inside its gate) or starts a
+candidate. A candidate is confirmed after a few frames; false detections never are. The primary
+ball is the one reported; it stays until it has been unseen for a while and a confirmed
+candidate is seen instead.
+
+Each track is a Kalman filter on (x, y, vx, vy) whose prediction follows the geometry's
+two-phase model (sliding after a kick, then rolling), so a rolling ball's velocity is not pulled
+toward zero between frames and its deceleration is not mistaken for noise.
+
+Kicks: when a candidate that started near the primary ball has its second frame and moves fast
+away from where the primary ball was, the ball was kicked (or deflected). The kicker is the
+robot whose dribbler was at that place facing the direction of motion. The new track becomes
+the primary ball, and a `KickAnalyzer` watches the next frames to tell a chip from a flat kick.
+
+Occlusion and dribbling: a ball held in a robot's dribbler moves with the robot; a ball that
+vanishes next to a robot is assumed hidden by it and moves with it (marked not visible) until it
+is seen again.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter, deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from smallsize.geom.field import BallModel, FieldGeometry
+from smallsize.perception.config import BallFilterConfig, KickConfig
+from smallsize.perception.detections import CameraFrame
+from smallsize.perception.kick import KickAnalyzer, KickEvent
+from smallsize.perception.robots import RobotBank
+from smallsize.perception.trajectory import BallTrajectory
+
+DRIBBLER_OFFSET = 0.09  # m, robot centre to the dribbler's contact point (rules: max radius)
+
+
+def roll(
+    x: float,
+    y: float,
+    vx: float,
+    vy: float,
+    dt: float,
+    sliding: bool,
+    v_switch: float,
+    model: BallModel,
+) -> tuple[float, float, float, float, bool]:
+    """The two-phase model over dt: (x, y, vx, vy, still sliding)."""
+    speed = math.hypot(vx, vy)
+    if speed < 1e-9 or dt <= 0.0:
+        return x, y, vx, vy, sliding
+    ux, uy = vx / speed, vy / speed
+    s = 0.0
+    left = dt
+    if sliding and speed > v_switch:
+        a = -model.acc_slide
+        t_sw = (speed - v_switch) / a if a > 0 else math.inf
+        if left < t_sw:
+            s = speed * left - 0.5 * a * left * left
+            speed -= a * left
+            return x + ux * s, y + uy * s, ux * speed, uy * speed, True
+        s = speed * t_sw - 0.5 * a * t_sw * t_sw
+        speed = v_switch
+        left -= t_sw
+    a = -model.acc_roll
+    t_stop = speed / a if a > 0 else math.inf
+    if left >= t_stop:
+        s += 0.5 * speed * t_stop
+        speed = 0.0
+    else:
+        s += speed * left - 0.5 * a * left * left
+        speed -= a * left
+    return x + ux * s, y + uy * s, ux * speed, uy * speed, False
+
+
+class BallTrack:
+    """One ball hypothesis. x and y share one covariance (pp, pv, vv): isotropic noise."""
+
+    __slots__ = (
+        "uid",
+        "x",
+        "y",
+        "vx",
+        "vy",
+        "pp",
+        "pv",
+        "vv",
+        "t",
+        "first_seen",
+        "last_seen",
+        "hits",
+        "sliding",
+        "v_switch",
+        "z",
+        "history",
+    )
+
+    def __init__(self, uid: int, x: float, y: float, t: float, r2: float) -> None:
+        self.uid = uid
+        self.x, self.y, self.vx, self.vy = x, y, 0.0, 0.0
+        self.pp, self.pv, self.vv = r2, 0.0, 36.0  # velocity unknown: 6 m/s std
+        self.t = t
+        self.first_seen = t
+        self.last_seen = t
+        self.hits = 1
+        self.sliding = False
+        self.v_switch = 0.0
+        self.z = math.nan  # height when a source reports it
+        # raw measurements (t, x, y, camera position, z), for the kick analysis
+        self.history: deque[tuple] = deque(maxlen=24)
+
+    def predicted(self, t: float, model: BallModel) -> tuple[float, float, float, float]:
+        dt = t - self.t
+        if dt <= 0.0:
+            return self.x + self.vx * dt, self.y + self.vy * dt, self.vx, self.vy
+        x, y, vx, vy, _ = roll(
+            self.x, self.y, self.vx, self.vy, dt, self.sliding, self.v_switch, model
+        )
+        return x, y, vx, vy
+
+    def pos_var(self, t: float, q: float) -> float:
+        dt = max(t - self.t, 0.0)
+        return self.pp + 2.0 * dt * self.pv + dt * dt * self.vv + q * dt**3 / 3.0
+
+    def advance(self, t: float, model: BallModel, q: float) -> None:
+        dt = t - self.t
+        if dt <= 0.0:
+            return
+        self.x, self.y, self.vx, self.vy, self.sliding = roll(
+            self.x, self.y, self.vx, self.vy, dt, self.sliding, self.v_switch, model
+        )
+        pp, pv, vv = self.pp, self.pv, self.vv
+        self.pp = pp + 2.0 * dt * pv + dt * dt * vv + q * dt**3 / 3.0
+        self.pv = pv + dt * vv + q * dt * dt / 2.0
+        self.vv = vv + q * dt
+        self.t = t
+
+    def correct(
+        self, zx: float, zy: float, t: float, r2: float, model: BallModel, q: float
+    ) -> None:
+        back = min(t - self.t, 0.0)
+        self.advance(t, model, q)
+        ix = zx - (self.x + self.vx * back)
+        iy = zy - (self.y + self.vy * back)
+        s = self.pp + r2
+        kp, kv = self.pp / s, self.pv / s
+        self.x += kp * ix
+        self.y += kp * iy
+        self.vx += kv * ix
+        self.vy += kv * iy
+        pp, pv, vv = self.pp, self.pv, self.vv
+        self.pp = pp * (1.0 - kp)
+        self.pv = pv * (1.0 - kp)
+        self.vv = vv - kv * pv
+        if t > self.last_seen + 1e-4:
+            self.hits += 1
+        self.last_seen = max(self.last_seen, t)
+
+    def reset_velocity(self, vx: float, vy: float, var: float) -> None:
+        self.vx, self.vy = vx, vy
+        self.pv = 0.0
+        self.vv = var
+
+
+@dataclass(frozen=True)
+class BallEstimate:
+    """The primary ball at some time (vision frame)."""
+
+    pos: np.ndarray  # (3,)
+    vel: np.ndarray  # (3,)
+    visible: bool
+    chipped: bool
+    last_seen: float
+    trajectory: BallTrajectory
+    carrier: int | None  # robot row holding the ball in its dribbler
+    visibility: float
+
+
+class BallTracker:
+    """All ball tracks and the primary ball; kick and chip detection."""
+
+    MAX_TRACKS = 10
+
+    def __init__(self, cfg: BallFilterConfig, kick_cfg: KickConfig) -> None:
+        self.cfg = cfg
+        self.kick_cfg = kick_cfg
+        self.tracks: list[BallTrack] = []
+        self.primary: BallTrack | None = None
+        self.carrier: int | None = None  # robot row whose dribbler holds the (visible) ball
+        # (robot row, forward, lateral offset): the unseen ball moves with that robot
+        self.attach: tuple[int, float, float] | None = None
+        self._hold_offset: tuple[float, float] = (0.0, 0.0)
+        self.analyzer: KickAnalyzer | None = None
+        self.kicks: deque[KickEvent] = deque(maxlen=32)
+        self.last_kick: KickEvent | None = None
+        self.hops_until = -math.inf  # the ball is in a chip's hops until then
+        self._hop_traj: BallTrajectory | None = None
+        self._uid = 0
+        self._r2 = cfg.pos_sigma**2
+        self._visibility = 0.0
+        self._last_cycle_t = -math.inf
+        self.frame_times: deque[float] = deque(maxlen=8)  # recent capture times
+
+    def reset(self) -> None:
+        self.__init__(self.cfg, self.kick_cfg)
+
+    # ----- measurement update -----------------------------------------------------------------
+
+    def update(
+        self,
+        frame: CameraFrame,
+        robots: RobotBank,
+        field: FieldGeometry,
+        cam_pos: tuple[float, float, float] | None,
+        counters: Counter[str],
+    ) -> None:
+        t = frame.t_capture
+        if not self.frame_times or t > self.frame_times[-1] + 1e-4:
+            self.frame_times.append(t)
+        xy, z = frame.ball_xy, frame.ball_z
+        if len(xy) == 0:
+            return
+        model = field.ball_model
+        q = self.cfg.accel_psd
+        free = np.ones(len(xy), bool)
+        in_flight = False
+        spawn_block = None
+        an = self.analyzer
+        if an is not None and an.active:
+            taken = an.offer(t, cam_pos, xy, z)
+            in_flight = an.status == "chip"
+            if in_flight:
+                free &= ~taken  # the flight owns these; the ground tracks do not see them
+            else:
+                spawn_block = taken  # may update the kicked ball's track, never spawn
+        hops = t < self.hops_until
+        r2 = self._r2 if not hops else max(self._r2, 0.03**2)
+        # association: each track takes at most one detection of this camera
+        assigned = np.full(len(xy), -1)
+        if self.tracks and free.any():
+            cands = []
+            for k, tr in enumerate(self.tracks):
+                if in_flight and tr is self.primary:
+                    continue
+                # a young track stays with its cameras: a ball in the air is projected
+                # elsewhere by each camera, and mixing them makes up a velocity
+                if (
+                    tr.hits < self.cfg.confirm_hits
+                    and tr is not self.primary
+                    and tr.history
+                    and cam_pos not in {h[3] for h in tr.history}
+                ):
+                    continue
+                px, py, _, _ = tr.predicted(t, model)
+                s = tr.pos_var(t, q) + r2
+                gate = max(self.cfg.gate_min, self.cfg.gate_sigmas * math.sqrt(s))
+                if hops and tr is self.primary:
+                    gate = max(gate, 0.25)
+                unseen = t - tr.last_seen - self.cfg.visible_timeout
+                if unseen > 0:
+                    gate = min(gate + self.cfg.gate_growth * unseen, self.cfg.gate_max)
+                if tr is self.primary and self.attach is not None:
+                    ax, ay = self._attached_xy(robots, t)
+                    d_att = np.hypot(xy[:, 0] - ax, xy[:, 1] - ay)
+                else:
+                    d_att = None
+                d = np.hypot(xy[:, 0] - px, xy[:, 1] - py)
+                if d_att is not None:
+                    d = np.minimum(d, d_att)
+                for j in np.flatnonzero(free & (d <= gate)):
+                    cands.append((float(d[j]) / gate, k, int(j)))
+            cands.sort()
+            used: set[int] = set()
+            for _, k, j in cands:
+                if assigned[j] >= 0 or k in used:
+                    continue
+                assigned[j] = k
+                used.add(k)
+        new_second_hits: list[BallTrack] = []
+        for j in np.flatnonzero(assigned >= 0):
+            tr = self.tracks[int(assigned[j])]
+            before = tr.hits
+            if tr is self.primary and self.attach is not None:
+                # seen again after hiding next to a robot: restart from where it is
+                tr.x, tr.y = float(xy[j, 0]), float(xy[j, 1])
+                tr.t = max(tr.t, t)
+                tr.reset_velocity(0.0, 0.0, 4.0)
+                tr.pp = r2
+                self.attach = None
+            if tr is self.primary and self.cfg.estimate_noise and not hops:
+                self._learn_noise(tr, float(xy[j, 0]), float(xy[j, 1]), t, model, q)
+            tr.correct(float(xy[j, 0]), float(xy[j, 1]), t, r2, model, q)
+            tr.history.append((t, float(xy[j, 0]), float(xy[j, 1]), cam_pos, float(z[j])))
+            if not math.isnan(z[j]):
+                tr.z = float(z[j])
+            if tr.hits == 2 and before == 1:
+                new_second_hits.append(tr)
+        # the rest start candidates (unless they belong to a kicked ball being analysed)
+        for j in np.flatnonzero((assigned < 0) & free):
+            if spawn_block is not None and spawn_block[j]:
+                continue
+            tr = self._spawn(float(xy[j, 0]), float(xy[j, 1]), t, z[j])
+            tr.history.append((t, float(xy[j, 0]), float(xy[j, 1]), cam_pos, float(z[j])))
+        for tr in new_second_hits:
+            if tr is not self.primary and tr in self.tracks:
+                self._check_kick(tr, robots, field, counters)
+        if self.primary is not None and self.primary.last_seen == t and not in_flight:
+            self._update_carrier(robots, t)
+
+    def _learn_noise(
+        self, tr: BallTrack, zx: float, zy: float, t: float, model: BallModel, q: float
+    ) -> None:
+        """Running estimate of the detection noise from a resting ball's innovations."""
+        if tr.hits < 20 or math.hypot(tr.vx, tr.vy) > 0.05:
+            return
+        px, py, _, _ = tr.predicted(t, model)
+        r = self._r2
+        sample = 0.5 * ((zx - px) ** 2 + (zy - py) ** 2) - tr.pos_var(t, q)
+        sample = min(max(sample, 0.0), 9.0 * r)
+        lo, hi = self.cfg.noise_range
+        r += self.cfg.noise_rate * (sample - r)
+        self._r2 = min(max(r, lo * lo), hi * hi)
+
+    @property
+    def noise(self) -> float:
+        """Current estimate of the ball detection noise (m, std)."""
+        return math.sqrt(self._r2)
+
+    def _spawn(self, x: float, y: float, t: float, z: float) -> BallTrack:
+        self._uid += 1
+        tr = BallTrack(self._uid, x, y, t, self._r2)
+        if not math.isnan(z):
+            tr.z = float(z)
+        if len(self.tracks) >= self.MAX_TRACKS:
+            # forget the weakest candidate (fewest hits, oldest sighting)
+            cands = [c for c in self.tracks if c is not self.primary]
+            worst = min(cands, key=lambda c: (c.hits, c.last_seen))
+            self.tracks.remove(worst)
+        self.tracks.append(tr)
+        return tr
+
+    # ----- kicks ------------------------------------------------------------------------------
+
+    def _check_kick(
+        self, tr: BallTrack, robots: RobotBank, field: FieldGeometry, counters: Counter[str]
+    ) -> None:
+        """tr just had its second frame: is it the primary ball after a velocity change (a
+        kick when a robot's kicker was there, a deflection otherwise)?"""
+        kc = self.kick_cfg
+        p = self.primary
+        t1, x1, y1 = tr.history[0][:3]
+        speed = math.hypot(tr.vx, tr.vy)
+        if speed < 1e-6:
+            return
+        ux, uy = tr.vx / speed, tr.vy / speed
+        if p is None or (t1 - p.last_seen > 0.3 and self.attach is None):
+            # no ball known before (hidden behind the kicker, or just placed): a kick only if
+            # the track comes out of a robot's dribbler
+            self._kick_from_nowhere(tr, robots, field, counters, speed, ux, uy, t1, x1, y1)
+            return
+        if p.last_seen >= t1 - 1e-6:
+            # The primary is still seen. By other cameras only, at a place that now differs
+            # from this track's, it is one ball in the air: each camera projects it elsewhere.
+            mine = {h[3] for h in tr.history}
+            theirs = {h[3] for h in p.history if h[0] >= t1 - 1e-6}
+            if not theirs or mine & theirs or None in mine:
+                return  # another ball
+            split = True
+        else:
+            split = False
+        # where the ball was: held by a robot, or the primary's estimate
+        if self.attach is not None:
+            ox, oy = self._attached_xy(robots, t1)
+            ovx = ovy = 0.0
+        else:
+            ox, oy, ovx, ovy = p.predicted(p.last_seen, field.ball_model)
+        # The first frames of a kick may still have fallen in the primary's gate (a slow chip
+        # toward a camera hardly moves in its image at first): find where it left its path.
+        t_before, origin, extra = self._departure(p, t1)
+        if origin is not None and self.attach is None:
+            ox, oy = origin
+        if self.attach is None:
+            # near where the primary was expected, or within a kick's reach of where it left
+            ex, ey, _, _ = p.predicted(t1, field.ball_model)
+            reach = self.cfg.jump_radius + self.kick_cfg.max_speed * max(t1 - t_before, 0.0)
+            if (
+                math.hypot(x1 - ex, y1 - ey) > self.cfg.jump_radius
+                and math.hypot(x1 - ox, y1 - oy) > reach
+            ):
+                return
+        if split:
+            ovx = ovy = 0.0
+            extra += [h for h in p.history if h[0] >= t1 - 1e-6]
+        # Other new tracks that left the same place at the same time are the same ball seen by
+        # other cameras (each projects a ball in the air elsewhere): one ball, merged.
+        siblings = [
+            c
+            for c in self.tracks
+            if c is not tr
+            and c is not p
+            and c.history
+            and abs(c.history[0][0] - t1) < 1.5 / 60.0
+            and math.hypot(c.history[0][1] - ox, c.history[0][2] - oy) < self.cfg.jump_radius
+        ]
+        # the primary ball, changed: adopt the track
+        for c in (p, *siblings):
+            if c in self.tracks:
+                self.tracks.remove(c)
+        for c in siblings:
+            extra += list(c.history)
+        self.primary = tr
+        self.attach = None
+        self.carrier = None
+        self.hops_until = -math.inf
+        counters["ball_velocity_jumps"] += 1
+        # a kick: fast, away from where the ball was, out of a robot's dribbler
+        for cand in (tr, *siblings):
+            v = math.hypot(cand.vx, cand.vy)
+            if v < kc.min_speed or math.hypot(cand.vx - ovx, cand.vy - ovy) < kc.min_speed_change:
+                continue
+            cx, cy = cand.vx / v, cand.vy / v
+            c1, cx1, cy1 = cand.history[0][:3]
+            rx, ry = cx1 - ox, cy1 - oy
+            along = rx * cx + ry * cy
+            lat = abs(rx * cy - ry * cx)
+            # (the old track may have taken a frame or two of the kicked ball unnoticed)
+            travel = v * (max(c1 - t_before, 0.0) + 2.0 / 60.0) + 0.05
+            if along < -0.05 or along > travel or lat > 0.06 + 0.2 * max(along, 0.0):
+                continue
+            t_kick = min(max(c1 - max(along, 0.0) / v, t_before - 2.0 / 60.0), c1)
+            t_before = min(t_before, t_kick)
+            kicker = self._find_kicker(robots, ox, oy, cx, cy, t_kick)
+            if kicker is None:
+                continue
+            self._start_kick(
+                tr, robots, field, counters, kicker, t_kick, t_before, t1, ox, oy, ovx, ovy, extra
+            )
+            return
+
+    def _departure(self, p: BallTrack, t1: float):
+        """(t_before, origin, absorbed): the last measurement of the old ball on its path
+        (constant velocity fitted to its older measurements), where it was, and the
+        measurements after it that the old track took although the ball had left."""
+        hist = [h for h in p.history if h[0] < t1 - 1e-6]
+        if len(hist) < 3:
+            return p.last_seen, None, []
+        newest = hist[-1][0]
+        old = [h for h in hist if h[0] <= newest - 0.08] or hist[:2]
+        tt = np.array([h[0] for h in old])
+        xy = np.array([(h[1], h[2]) for h in old])
+        if len(old) >= 3 and np.ptp(tt) > 1e-3:
+            a = np.vstack([np.ones_like(tt), tt - tt[-1]]).T
+            coef = np.linalg.lstsq(a, xy, rcond=None)[0]
+            p0, v0 = coef[0], coef[1]
+        else:
+            p0, v0 = xy.mean(axis=0), np.zeros(2)
+        thresh = max(4.0 * math.sqrt(2.0 * self._r2), 0.004)
+        t_ref = tt[-1]
+        cut = len(hist)
+        for i in range(len(hist) - 1, -1, -1):
+            t, x, y = hist[i][:3]
+            ex, ey = p0 + v0 * (t - t_ref)
+            if math.hypot(x - ex, y - ey) > thresh:
+                cut = i
+            else:
+                break
+        if cut == len(hist):
+            return p.last_seen, None, []
+        t_before = hist[cut - 1][0] if cut > 0 else hist[0][0] - 1.0 / 60.0
+        origin = tuple(p0 + v0 * (t_before - t_ref))
+        return t_before, origin, list(hist[cut:])
+
+    def _kick_from_nowhere(self, tr, robots, field, counters, speed, ux, uy, t1, x1, y1) -> None:
+        kc = self.kick_cfg
+        if speed < kc.min_speed:
+            return
+        rows = robots.reported()
+        if len(rows) == 0:
+            return
+        # the frame before this track's first: the kick happened after it, or at most shortly
+        # before (the ball was hidden)
+        earlier = [ft for ft in self.frame_times if ft < t1 - 1e-4]
+        t_before = earlier[-1] if earlier else t1 - 1.0 / 60.0
+        pos, th, _, _ = robots.predict(rows, t_before)
+        c, s = np.cos(th), np.sin(th)
+        reach = 0.08 + field.ball_radius
+        ox = pos[:, 0] + reach * c
+        oy = pos[:, 1] + reach * s
+        rx, ry = x1 - ox, y1 - oy
+        along = rx * ux + ry * uy
+        lat = np.abs(rx * uy - ry * ux)
+        travel = speed * (t1 - t_before + 1.0 / 60.0) + 0.05
+        ok = (along > -0.03) & (along < travel) & (lat < 0.05 + 0.1 * np.maximum(along, 0.0))
+        ok &= c * ux + s * uy >= math.cos(kc.kicker_angle)
+        if not ok.any():
+            return
+        j = int(np.flatnonzero(ok)[np.argmin(lat[ok])])
+        p = self.primary
+        if p is not None and p in self.tracks:
+            self.tracks.remove(p)
+        self.primary = tr
+        self.attach = None
+        self.carrier = None
+        self.hops_until = -math.inf
+        counters["ball_velocity_jumps"] += 1
+        t_kick = min(max(t1 - max(float(along[j]), 0.0) / speed, t_before), t1)
+        self._start_kick(
+            tr,
+            robots,
+            field,
+            counters,
+            int(rows[j]),
+            t_kick,
+            t_before,
+            t1,
+            float(ox[j]),
+            float(oy[j]),
+            0.0,
+            0.0,
+        )
+
+    def _start_kick(
+        self, tr, robots, field, counters, kicker, t_kick, t_before, t1, ox, oy, ovx, ovy, extra=()
+    ) -> None:
+        speed = math.hypot(tr.vx, tr.vy)
+        tr.sliding = True
+        tr.v_switch = field.ball_model.k_switch * speed
+        counters["kicks_detected"] += 1
+        frames = sum(1 for ft in self.frame_times if t_kick < ft <= tr.last_seen + 1e-6)
+        event = KickEvent(
+            t=t_kick,
+            pos=np.array([ox, oy]),
+            vel=np.array([tr.vx, tr.vy, 0.0]),
+            robot=robots.team_id(kicker),
+            chip=False,
+            t_detected=tr.last_seen,
+            frames_to_detect=max(frames, 1),
+            trajectory=None,
+        )
+        self.analyzer = KickAnalyzer(
+            event,
+            t_before,
+            t1,
+            np.array([ovx, ovy]),
+            self.kick_cfg,
+            math.sqrt(self._r2),
+            field.ball_model,
+            field.chip_model,
+            self.cfg.min_hop_height,
+            field.ball_radius,
+            heading=self._heading_at(robots, kicker, t_kick),
+        )
+        for tt, gx, gy, cam, mz in (*tr.history, *extra):
+            if cam is not None:
+                self.analyzer.add(tt, np.array([gx, gy]), cam, mz)
+        self.last_kick = self.analyzer.event
+        self.kicks.append(self.last_kick)
+
+    @staticmethod
+    def _heading_at(robots: RobotBank, row: int, t: float) -> np.ndarray:
+        _, th, _, _ = robots.predict(np.array([row]), t)
+        return np.array([math.cos(th[0]), math.sin(th[0])])
+
+    def _find_kicker(
+        self, robots: RobotBank, ox: float, oy: float, ux: float, uy: float, t: float
+    ) -> int | None:
+        rows = robots.reported()
+        if len(rows) == 0:
+            return None
+        pos, th, _, _ = robots.predict(rows, t)
+        c, s = np.cos(th), np.sin(th)
+        dx = pos[:, 0] + DRIBBLER_OFFSET * c - ox
+        dy = pos[:, 1] + DRIBBLER_OFFSET * s - oy
+        dist = np.hypot(dx, dy)
+        facing = c * ux + s * uy
+        ok = (dist <= self.kick_cfg.kicker_distance) & (
+            facing >= math.cos(self.kick_cfg.kicker_angle)
+        )
+        if not ok.any():
+            return None
+        j = np.flatnonzero(ok)[np.argmin(dist[ok])]
+        return int(rows[j])
+
+    # ----- dribbling and occlusion --------------------------------------------------------------
+
+    def _update_carrier(self, robots: RobotBank, t: float) -> None:
+        p = self.primary
+        assert p is not None
+        rows = robots.reported()
+        self.carrier = None
+        if len(rows) == 0:
+            return
+        d = robots.pos[rows] - (p.x, p.y)
+        near = np.einsum("ij,ij->i", d, d) < 0.04
+        if not near.any():
+            return
+        cfg = self.cfg
+        rows = rows[near]
+        th = robots.th[rows]
+        c, s = np.cos(th), np.sin(th)
+        rx = p.x - robots.pos[rows, 0]
+        ry = p.y - robots.pos[rows, 1]
+        fwd = c * rx + s * ry
+        lat = -s * rx + c * ry
+        rel = np.hypot(p.vx - robots.vel[rows, 0], p.vy - robots.vel[rows, 1])
+        lo, hi = cfg.dribbler_forward
+        held = (fwd >= lo) & (fwd <= hi) & (np.abs(lat) <= cfg.dribbler_lateral)
+        held &= rel <= cfg.dribble_speed
+        if held.any():
+            j = int(np.argmin(np.where(held, np.abs(lat), np.inf)))
+            self.carrier = int(rows[j])
+            self._hold_offset = (float(fwd[j]), float(lat[j]))
+
+    def _attached_xy(self, robots: RobotBank, t: float) -> tuple[float, float]:
+        assert self.attach is not None
+        row, f, lat = self.attach
+        pos, th, _, _ = robots.predict(np.array([row]), t)
+        c, s = math.cos(th[0]), math.sin(th[0])
+        return float(pos[0, 0] + c * f - s * lat), float(pos[0, 1] + s * f + c * lat)
+
+    # ----- per frame --------------------------------------------------------------------------
+
+    def end_cycle(
+        self, t: float, robots: RobotBank, field: FieldGeometry, counters: Counter[str]
+    ) -> None:
+        """Once per vision frame: kick analysis, flights, candidates, primary, occlusion."""
+        cfg = self.cfg
+        an = self.analyzer
+        if an is not None:
+            if an.active:
+                an.refit(t)
+                if self.last_kick is not None and an.event is not self.last_kick:
+                    self._replace_kick(an.event)
+            if an.status == "chip" and an.trajectory is not None:
+                downs = an.trajectory.touchdowns()
+                if downs and t >= downs[0][0]:
+                    self._land(an, t, field, counters)
+            elif an.status == "aborted":
+                counters["chip_flight_aborted"] += 1
+                self.analyzer = None
+            elif an.status == "flat":
+                self.analyzer = None
+        # candidates
+        keep = []
+        for tr in self.tracks:
+            if tr is self.primary:
+                keep.append(tr)
+                continue
+            if t - tr.last_seen > cfg.candidate_drop_after:
+                continue
+            if tr.hits < cfg.confirm_hits and t - tr.first_seen > 0.3:
+                continue
+            keep.append(tr)
+        self.tracks = keep
+        p = self.primary
+        flying = self._flying()
+        if p is None or (t - p.last_seen > cfg.switch_after and not flying and self.attach is None):
+            best = None
+            for tr in self.tracks:
+                if tr is p or tr.hits < cfg.confirm_hits or t - tr.last_seen > cfg.visible_timeout:
+                    continue
+                if best is None or (tr.hits, tr.last_seen) > (best.hits, best.last_seen):
+                    best = tr
+            if best is not None:
+                if p is not None:
+                    counters["ball_switch"] += 1
+                    if p in self.tracks:
+                        self.tracks.remove(p)
+                self.primary = best
+                self.attach = None
+                self.carrier = None
+                self.hops_until = -math.inf
+                self.analyzer = None
+                p = best
+        if p is not None and not flying:
+            unseen = t - p.last_seen
+            if unseen > cfg.visible_timeout and self.attach is None and unseen < 0.5:
+                self._maybe_attach(robots, p)
+            if self.attach is not None and unseen > cfg.attach_timeout:
+                # released: leave it where it was last put
+                x, y = self._attached_xy(robots, p.last_seen + cfg.attach_timeout)
+                p.x, p.y, p.vx, p.vy = x, y, 0.0, 0.0
+                p.t = max(p.t, p.last_seen + cfg.attach_timeout)
+                self.attach = None
+        dt = t - self._last_cycle_t if math.isfinite(self._last_cycle_t) else 1.0 / 60.0
+        self._last_cycle_t = t
+        a = min(1.0, max(dt, 1e-3) / 0.1)
+        seen = p is not None and t - p.last_seen <= 1e-4 + 0.5 * dt
+        self._visibility = self._visibility * (1.0 - a) + a * float(seen)
+        if self.last_kick is not None:
+            traj = self.last_kick.trajectory
+            stop = traj.stop_time if traj is not None else self.last_kick.t + 1.0
+            if t > min(stop, self.last_kick.t + self.kick_cfg.report_time) or (
+                self.carrier is not None and t - self.last_kick.t > 0.2
+            ):
+                self.last_kick = None
+
+    def _replace_kick(self, event: KickEvent) -> None:
+        self.last_kick = event
+        if self.kicks:
+            self.kicks[-1] = event
+
+    def _land(self, an: KickAnalyzer, t: float, field: FieldGeometry, counters) -> None:
+        """The chip's first touchdown has passed: back to the ground filter, hops marked."""
+        traj = an.trajectory
+        assert traj is not None
+        pos = traj.position(t)
+        vel = traj.velocity(t)
+        p = self.primary
+        if p is None:
+            p = self._spawn(float(pos[0]), float(pos[1]), t, math.nan)
+            p.hits = self.cfg.confirm_hits
+            self.primary = p
+        p.x, p.y = float(pos[0]), float(pos[1])
+        p.t = t
+        p.reset_velocity(float(vel[0]), float(vel[1]), 0.09)
+        p.pp = 0.02**2
+        p.last_seen = max(p.last_seen, t)
+        p.sliding = False
+        self.hops_until = traj.flight_end()
+        self._hop_traj = traj
+        self.analyzer = None
+        counters["chips_landed"] += 1
+
+    def _flying(self) -> bool:
+        an = self.analyzer
+        return an is not None and an.status == "chip" and an.trajectory is not None
+
+    def _maybe_attach(self, robots: RobotBank, p: BallTrack) -> None:
+        rows = robots.reported()
+        if len(rows) == 0:
+            return
+        rpos, _, _, _ = robots.predict(rows, p.last_seen)
+        d = np.hypot(rpos[:, 0] - p.x, rpos[:, 1] - p.y)
+        j = int(np.argmin(d))
+        if d[j] > self.cfg.attach_distance:
+            return
+        row = int(rows[j])
+        if self.carrier == row:
+            f, lat = self._hold_offset
+        else:
+            # the offset where both were when the ball was last seen
+            rpos, rth, _, _ = robots.predict(np.array([row]), p.last_seen)
+            c, s = math.cos(rth[0]), math.sin(rth[0])
+            bx, by, _, _ = p.predicted(p.last_seen, BallModel())
+            rx, ry = bx - rpos[0, 0], by - rpos[0, 1]
+            f, lat = c * rx + s * ry, -s * rx + c * ry
+        self.attach = (row, float(f), float(lat))
+
+    # ----- output -----------------------------------------------------------------------------
+
+    def estimate(self, t: float, robots: RobotBank, field: FieldGeometry) -> BallEstimate | None:
+        """The primary ball predicted to time t (vision frame)."""
+        p = self.primary
+        if p is None:
+            return None
+        cfg = self.cfg
+        model = field.ball_model
+        r = field.ball_radius
+        visible = (self._newest_frame() - p.last_seen) <= cfg.visible_timeout
+        an = self.analyzer
+        if an is not None and an.status == "chip" and an.trajectory is not None:
+            traj = an.trajectory
+            pos = traj.position(t)
+            vel = traj.velocity(t)
+            return BallEstimate(
+                pos, vel, True, True, max(p.last_seen, an._t[-1]), traj, None, self._visibility
+            )
+        held_by = self.attach[0] if self.attach is not None else self.carrier
+        if held_by is not None and robots.alive[held_by]:
+            if self.attach is not None:
+                x, y = self._attached_xy(robots, t)
+            else:
+                f, lat = self._hold_offset
+                pos_r, th, _, _ = robots.predict(np.array([held_by]), t)
+                c, s = math.cos(th[0]), math.sin(th[0])
+                x = float(pos_r[0, 0] + c * f - s * lat)
+                y = float(pos_r[0, 1] + s * f + c * lat)
+            _, _, vel_r, om = robots.predict(np.array([held_by]), t)
+            vx, vy = float(vel_r[0, 0]), float(vel_r[0, 1])
+            pos = np.array([x, y, r])
+            vel = np.array([vx, vy, 0.0])
+            traj = BallTrajectory.flat(t, pos[:2], vel[:2], model, False, None, r)
+            return BallEstimate(
+                pos, vel, visible, False, p.last_seen, traj, self.carrier, self._visibility
+            )
+        x, y, vx, vy = p.predicted(t, model)
+        sliding = p.sliding
+        if sliding and math.hypot(vx, vy) <= p.v_switch + 1e-9:
+            sliding = False
+        chipped = t < self.hops_until
+        z = r
+        if chipped and self._hop_traj is not None:
+            z = float(self._hop_traj.position(t)[2])
+        elif not math.isnan(p.z):
+            z = max(p.z, r)
+            chipped = z > r + 0.03
+        pos = np.array([x, y, z])
+        vel = np.array([vx, vy, 0.0])
+        traj = BallTrajectory.flat(t, pos[:2], vel[:2], model, sliding, p.v_switch, r)
+        return BallEstimate(pos, vel, visible, chipped, p.last_seen, traj, None, self._visibility)
+
+    def _newest_frame(self) -> float:
+        return self.frame_times[-1] if self.frame_times else -math.inf
+
+    def candidates(self) -> list[BallTrack]:
+        """Confirmed balls other than the primary (several balls on the field)."""
+        return [
+            tr for tr in self.tracks if tr is not self.primary and tr.hits >= self.cfg.confirm_hits
+        ]

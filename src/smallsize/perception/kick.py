@@ -1,0 +1,517 @@
+"""Kick events and the analysis of a kicked ball: flat or chip, and where a chip comes down.
+
+SSL-Vision (and grSim, and our simulator) report a ball in the air where the camera's ray
+through it meets the ground. From a camera at C (known from the geometry's calibration) a ball
+at p is reported at g with
+
+    (g - C_xy) (C_z - p_z) = (p_xy - C_xy) (C_z - r)          (r: ball radius, the ground plane)
+
+For a ballistic flight from the kick, p(tau) = p0 + v tau - g/2 tau^2 e_z with p0_z = r, this
+is *linear* in the unknowns (x0, y0, vx, vy, vz) for a given kick time, so the 3D parabola is a
+small weighted least-squares fit per candidate kick time (a few candidates between the last
+frame before the kick and the first after). A flat kick is fitted with the two-phase model.
+The chip wins when its fit is much better and its vertical speed is real. Sources that report
+the ball's height (`z`) give direct rows for the same fit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from smallsize.geom.field import BallModel, ChipModel
+from smallsize.perception.config import KickConfig
+from smallsize.perception.trajectory import GRAVITY, BallTrajectory
+
+
+@dataclass(frozen=True)
+class KickEvent:
+    """A detected kick (vision frame; see Perception for the team-normalized copy)."""
+
+    t: float  # s, estimated moment of the kick (vision clock)
+    pos: np.ndarray  # (2,) where the ball was kicked, m
+    vel: np.ndarray  # (3,) initial velocity, m/s (vz > 0 for a chip)
+    robot: tuple[int, int] | None  # (team, id) of the kicker; None for a deflection
+    chip: bool
+    t_detected: float  # capture time of the frame in which the kick was recognised
+    frames_to_detect: int  # frames with the kicked ball up to the recognition
+    trajectory: BallTrajectory | None = None
+    t_chip_detected: float | None = None  # capture time at which it was recognised as a chip
+
+    @property
+    def speed(self) -> float:
+        return float(np.linalg.norm(self.vel))
+
+    @property
+    def direction(self) -> float:
+        """Direction of the kick on the ground (rad)."""
+        return math.atan2(float(self.vel[1]), float(self.vel[0]))
+
+    @property
+    def touchdown(self) -> tuple[float, np.ndarray] | None:
+        """(time, (x, y)) of a chip's first touchdown; None for a flat kick."""
+        if not self.chip or self.trajectory is None:
+            return None
+        downs = self.trajectory.touchdowns()
+        return downs[0] if downs else None
+
+    def rotated(self) -> KickEvent:
+        """The event in the frame turned by 180 degrees (team normalization)."""
+        v = self.vel.copy()
+        v[:2] = -v[:2]
+        traj = self.trajectory.rotated() if self.trajectory is not None else None
+        return replace(self, pos=-self.pos, vel=v, trajectory=traj)
+
+
+# ----- fits ------------------------------------------------------------------------------------
+
+
+def fit_chip(
+    tau: np.ndarray,
+    g: np.ndarray,
+    cam: np.ndarray,
+    mz: np.ndarray,
+    prior: np.ndarray,
+    prior_sigma: float,
+    sigma: float,
+    radius: float,
+    heading: np.ndarray | None = None,
+    heading_sigma: float = math.inf,
+    angle: float = 0.785,
+    angle_sigma: float = math.inf,
+) -> tuple[np.ndarray, float]:
+    """Ballistic flight from (x0, y0, r) at tau = 0: ((x0, y0, vx, vy, vz), chi^2).
+
+    tau: (n,) time since the kick; g: (n, 2) reported ground positions; cam: (n, 3) camera
+    positions; mz: (n,) reported height of the ball centre, nan where the source gives none.
+    prior: kick position (prior_sigma, m). Optional soft priors: the ground direction along
+    `heading` (unit vector; heading_sigma, rad) and the elevation `angle` (angle_sigma, rad);
+    the returned chi^2 counts the measurements only.
+    """
+    # The linear form has the noisy measurement in its design matrix (a biased estimate):
+    # it only starts Gauss-Newton on the exact projection model.
+    params, _ = _fit_chip(tau, g, cam, mz, prior, prior_sigma, sigma, radius, ())
+    extra = chip_priors(params, heading, heading_sigma, angle, angle_sigma)
+    return _refine_chip(params, tau, g, cam, mz, prior, prior_sigma, sigma, radius, extra)
+
+
+def chip_priors(
+    params: np.ndarray,
+    heading: np.ndarray | None,
+    heading_sigma: float,
+    angle: float,
+    angle_sigma: float,
+) -> list:
+    """The soft prior rows (row, value, sigma) of fit_chip around the current estimate."""
+    extra = []
+    vxy = float(math.hypot(params[2], params[3]))
+    if heading is not None and math.isfinite(heading_sigma) and vxy > 0.1:
+        s_lat = max(heading_sigma * vxy, 0.02)
+        extra.append((np.array([0.0, 0.0, -heading[1], heading[0], 0.0]), 0.0, s_lat))
+    if math.isfinite(angle_sigma) and vxy > 0.1:
+        ux, uy = params[2] / vxy, params[3] / vxy
+        k = math.tan(angle)
+        s_vz = angle_sigma * vxy / math.cos(angle) ** 2
+        extra.append((np.array([0.0, 0.0, -k * ux, -k * uy, 1.0]), 0.0, s_vz))
+    return extra
+
+
+def _refine_chip(params, tau, g, cam, mz, prior, prior_sigma, sigma, radius, extra, steps=4):
+    """Gauss-Newton on the ground projection of the ballistic flight; ((params), chi^2)."""
+    n = len(tau)
+    has_z = ~np.isnan(mz)
+    half_g = 0.5 * GRAVITY * tau * tau
+    chi = math.inf
+    for _ in range(steps):
+        px = params[0] + params[2] * tau
+        py = params[1] + params[3] * tau
+        pz = radius + params[4] * tau - half_g
+        depth = np.maximum(cam[:, 2] - pz, 0.05)
+        s = (cam[:, 2] - radius) / depth
+        qx = cam[:, 0] + (px - cam[:, 0]) * s
+        qy = cam[:, 1] + (py - cam[:, 1]) * s
+        dz_x = (px - cam[:, 0]) * s / depth
+        dz_y = (py - cam[:, 1]) * s / depth
+        # a source that reports 3D: the point itself
+        if has_z.any():
+            qx = np.where(has_z, px, qx)
+            qy = np.where(has_z, py, qy)
+            s = np.where(has_z, 1.0, s)
+            dz_x = np.where(has_z, 0.0, dz_x)
+            dz_y = np.where(has_z, 0.0, dz_y)
+        ncol = 5
+        jac = np.zeros((2 * n, ncol))
+        jac[0::2, 0] = s
+        jac[0::2, 2] = s * tau
+        jac[0::2, 4] = dz_x * tau
+        jac[1::2, 1] = s
+        jac[1::2, 3] = s * tau
+        jac[1::2, 4] = dz_y * tau
+        res = np.empty(2 * n)
+        res[0::2] = g[:, 0] - qx
+        res[1::2] = g[:, 1] - qy
+        rows = [jac]
+        vals = [res]
+        if has_z.any():
+            idx = np.flatnonzero(has_z)
+            jz = np.zeros((len(idx), ncol))
+            jz[:, 4] = tau[idx]
+            rows.append(jz)
+            vals.append(mz[idx] - pz[idx])
+        n_meas = sum(len(v) for v in vals)
+        w = sigma / prior_sigma
+        jp = np.zeros((2, ncol))
+        jp[0, 0] = jp[1, 1] = w
+        rows.append(jp)
+        vals.append(w * (prior - params[:2]))
+        for row, value, sd in extra:
+            k = sigma / sd
+            rows.append(k * row[None, :])
+            vals.append(np.array([k * (value - row @ params)]))
+        j = np.vstack(rows)
+        r = np.concatenate(vals)
+        meas = r[:n_meas]
+        chi = float(meas @ meas) / (sigma * sigma)
+        step = _solve(j, r)
+        params = params + step
+        if float(np.abs(step).max()) < 1e-6:
+            break
+    return params, chi
+
+
+def _fit_chip(tau, g, cam, mz, prior, prior_sigma, sigma, radius, extra):
+    n = len(tau)
+    a = np.zeros((2 * n + 2, 5))
+    b = np.zeros(2 * n + 2)
+    w_prior = sigma / prior_sigma
+    half_g = 0.5 * GRAVITY * tau * tau
+    has_z = ~np.isnan(mz)
+    h = cam[:, 2] - radius
+    # projected rows: h x0 + h tau vx + (g - C) tau vz = (g - C)(h + g tau^2 / 2) + h C,
+    # divided by h so the residual is in metres on the ground
+    for k in (0, 1):
+        rows = slice(k, 2 * n, 2)
+        dg = g[:, k] - cam[:, k]
+        a[rows, k] = 1.0
+        a[rows, 2 + k] = tau
+        a[rows, 4] = dg * tau / h
+        b[rows] = dg * (h + half_g) / h + cam[:, k]
+    if has_z.any():
+        # a source that reports 3D: x = x0 + vx tau, and one extra row for z below
+        idx = np.flatnonzero(has_z)
+        for k in (0, 1):
+            rows = 2 * idx + k
+            a[rows, :] = 0.0
+            a[rows, k] = 1.0
+            a[rows, 2 + k] = tau[idx]
+            b[rows] = g[idx, k]
+        az = np.zeros((len(idx), 5))
+        az[:, 4] = tau[idx]
+        bz = mz[idx] - radius + half_g[idx]
+        a = np.vstack([a, az])
+        b = np.concatenate([b, bz])
+    a[2 * n, 0] = w_prior
+    b[2 * n] = w_prior * prior[0]
+    a[2 * n + 1, 1] = w_prior
+    b[2 * n + 1] = w_prior * prior[1]
+    n_meas = len(b) - 2
+    if extra:
+        rows = [row * (sigma / s) for row, _, s in extra]
+        vals = [v * (sigma / s) for _, v, s in extra]
+        a = np.vstack([a, np.array(rows)])
+        b = np.concatenate([b, np.array(vals)])
+    params = _solve(a, b)
+    res = a @ params - b
+    meas = np.r_[res[: 2 * n], res[2 * n + 2 : n_meas + 2]] if n_meas > 2 * n else res[: 2 * n]
+    return params, float(meas @ meas) / (sigma * sigma)
+
+
+def fit_flat(
+    tau: np.ndarray,
+    g: np.ndarray,
+    prior: np.ndarray,
+    prior_sigma: float,
+    sigma: float,
+    model: BallModel,
+    sliding: bool = True,
+) -> tuple[np.ndarray, float]:
+    """Two-phase ground roll from (x0, y0) at tau = 0: ((x0, y0, vx, vy), chi^2).
+
+    The deceleration depends on the speed, so the fit is linearised around the current speed
+    estimate and repeated twice.
+    """
+    n = len(tau)
+    a = np.zeros((2 * n + 2, 4))
+    a[0 : 2 * n : 2, 0] = 1.0
+    a[1 : 2 * n : 2, 1] = 1.0
+    a[0 : 2 * n : 2, 2] = tau
+    a[1 : 2 * n : 2, 3] = tau
+    w_prior = sigma / prior_sigma
+    a[2 * n, 0] = w_prior
+    a[2 * n + 1, 1] = w_prior
+    base = np.zeros(2 * n + 2)
+    base[0 : 2 * n : 2] = g[:, 0]
+    base[1 : 2 * n : 2] = g[:, 1]
+    base[2 * n] = w_prior * prior[0]
+    base[2 * n + 1] = w_prior * prior[1]
+    params = _solve(a, base)
+    for _ in range(2):
+        v = params[2:4]
+        speed = float(math.hypot(v[0], v[1]))
+        if speed < 1e-3:
+            break
+        corr = _decel_offset(tau, speed, model, sliding)  # s(tau) - speed * tau (<= 0)
+        b = base.copy()
+        b[0 : 2 * n : 2] -= corr * v[0] / speed
+        b[1 : 2 * n : 2] -= corr * v[1] / speed
+        params = _solve(a, b)
+    v = params[2:4]
+    speed = float(math.hypot(v[0], v[1]))
+    b = base.copy()
+    if speed >= 1e-3:
+        corr = _decel_offset(tau, speed, model, sliding)
+        b[0 : 2 * n : 2] -= corr * v[0] / speed
+        b[1 : 2 * n : 2] -= corr * v[1] / speed
+    res = a @ params - b
+    return params, float(res @ res) / (sigma * sigma)
+
+
+def _decel_offset(tau: np.ndarray, v0: float, model: BallModel, sliding: bool) -> np.ndarray:
+    """Distance lost to friction by tau, for a ball started at v0 (two-phase model)."""
+    a_s = -model.acc_slide if sliding else -model.acc_roll
+    a_r = -model.acc_roll
+    vs = model.k_switch * v0 if sliding else v0
+    t_sw = (v0 - vs) / a_s if a_s > 0 else math.inf
+    t_stop = t_sw + (vs / a_r if a_r > 0 else math.inf)
+    t1 = np.minimum(tau, t_sw)
+    s = v0 * t1 - 0.5 * a_s * t1 * t1
+    t2 = np.clip(np.minimum(tau, t_stop) - t_sw, 0.0, None)
+    s = s + vs * t2 - 0.5 * a_r * t2 * t2
+    return s - v0 * tau
+
+
+def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    ata = a.T @ a
+    atb = a.T @ b
+    try:
+        return np.linalg.solve(ata + 1e-12 * np.eye(len(ata)), atb)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(a, b, rcond=None)[0]
+
+
+def project(cam: np.ndarray, p: np.ndarray, radius: float) -> np.ndarray:
+    """Where camera `cam` reports a ball centred at p (3D): its ray meets z = radius."""
+    h = cam[2] - p[2]
+    if h <= 1e-6:
+        return p[:2].copy()
+    return cam[:2] + (p[:2] - cam[:2]) * ((cam[2] - radius) / h)
+
+
+# ----- the analysis of one kick --------------------------------------------------------------
+
+
+class KickAnalyzer:
+    """Gathers the measurements of a kicked ball and decides flat or chip.
+
+    status: "undecided" -> "flat" (final) or "chip" (in flight until its first touchdown),
+    "aborted" when a flight's measurements stop matching it (the ball was intercepted).
+    """
+
+    def __init__(
+        self,
+        event: KickEvent,
+        t_before: float,
+        t_after: float,
+        origin_vel: np.ndarray,
+        cfg: KickConfig,
+        sigma: float,
+        model: BallModel,
+        chip_model: ChipModel,
+        min_hop_height: float,
+        radius: float,
+        heading: np.ndarray | None = None,
+    ) -> None:
+        self.event = event
+        self.heading = heading  # unit vector of the kicker's heading, when known
+        self.cfg = cfg
+        self.sigma = sigma
+        self.model = model
+        self.chip_model = chip_model
+        self.min_hop_height = min_hop_height
+        self.radius = radius
+        self.t_before = t_before  # last frame with the ball before the kick
+        self.t_after = t_after  # first frame with the kicked ball
+        self.origin = event.pos.copy()
+        self.origin_vel = origin_vel
+        self.status = "undecided"
+        self.flat_p0 = event.pos.copy()
+        self.flat_v = event.vel[:2].copy()
+        self.chip_params: np.ndarray | None = None
+        self.chip_t0 = event.t
+        self.trajectory: BallTrajectory | None = None
+        self._t: list[float] = []
+        self._g: list[tuple[float, float]] = []
+        self._cam: list[tuple[float, float, float]] = []
+        self._mz: list[float] = []
+        self._frames: set[float] = set()
+        self._dirty = False
+        self._bad_frames = 0
+        self._last_frame_bad: float | None = None
+
+    @property
+    def active(self) -> bool:
+        return self.status in ("undecided", "chip")
+
+    def add(self, t: float, g: np.ndarray, cam: tuple[float, float, float], mz: float) -> None:
+        self._t.append(t)
+        self._g.append((float(g[0]), float(g[1])))
+        self._cam.append(cam)
+        self._mz.append(mz)
+        self._frames.add(round(t, 4))
+        self._dirty = True
+
+    def predicted_ground(self, t: float, cam: tuple[float, float, float]) -> np.ndarray:
+        """Where this camera should see the kicked ball at t under the current hypothesis."""
+        tau = t - self.event.t
+        if self.status == "chip" and self.trajectory is not None:
+            return project(np.asarray(cam), self.trajectory.position(t), self.radius)
+        speed = float(math.hypot(*self.flat_v))
+        if speed < 1e-6:
+            return self.flat_p0.copy()
+        corr = float(_decel_offset(np.array([max(tau, 0.0)]), speed, self.model, True)[0])
+        return self.flat_p0 + self.flat_v * tau + self.flat_v / speed * corr
+
+    def gate(self, t: float) -> float:
+        tau = max(t - self.event.t, 0.0)
+        if self.status == "chip":
+            return 0.06 + 0.4 * tau
+        return self.cfg.analysis_gate + self.cfg.analysis_gate_growth * tau
+
+    def offer(
+        self, t: float, cam: tuple[float, float, float] | None, xy: np.ndarray, z: np.ndarray
+    ) -> np.ndarray:
+        """Take the detections of one camera that belong to the kicked ball; mask of those."""
+        taken = np.zeros(len(xy), bool)
+        if not self.active or cam is None or len(xy) == 0:
+            return taken
+        if t - self.event.t > self.cfg.analysis_time and self.status == "undecided":
+            return taken
+        pred = self.predicted_ground(t, cam)
+        d = np.hypot(xy[:, 0] - pred[0], xy[:, 1] - pred[1])
+        j = int(np.argmin(d))
+        if d[j] <= self.gate(t):
+            taken[j] = True
+            self.add(t, xy[j], cam, float(z[j]))
+            if self.status == "chip":
+                if d[j] > self.cfg.flight_abort_error:
+                    if self._last_frame_bad != t:
+                        self._bad_frames += 1
+                        self._last_frame_bad = t
+                else:
+                    self._bad_frames = 0
+        elif self.status == "chip" and self._last_frame_bad != t:
+            self._bad_frames += 1
+            self._last_frame_bad = t
+        if self.status == "chip" and self._bad_frames >= self.cfg.flight_abort_frames:
+            self.status = "aborted"
+        return taken
+
+    def refit(self, t_now: float) -> None:
+        """Fit flat and chip to what was gathered; decide when the evidence is there."""
+        if not self._dirty or not self._t:
+            if self.status == "undecided" and t_now - self.event.t > self.cfg.analysis_time:
+                self.status = "flat"
+            return
+        self._dirty = False
+        tt = np.array(self._t)
+        g = np.array(self._g)
+        cam = np.array(self._cam)
+        mz = np.array(self._mz)
+        prior_sigma = 0.02
+        if self.status == "undecided":
+            self._fit_flat(tt, g, prior_sigma)
+        best = self._fit_chip(tt, g, cam, mz, prior_sigma)
+        if best is None:
+            return
+        params, chi_chip, t0 = best
+        n_frames = len(self._frames)
+        span = float(tt.max() - t0)
+        if self.status == "undecided":
+            _, chi_flat = fit_flat(
+                tt - self.event.t, g, self.origin, prior_sigma, self.sigma, self.model
+            )
+            enough = n_frames >= self.cfg.chip_min_frames and span >= self.cfg.chip_min_time
+            is_chip = (
+                enough
+                and params[4] >= self.cfg.chip_min_vz
+                and chi_flat - chi_chip >= self.cfg.chip_chi2_gain
+            )
+            if is_chip:
+                self.status = "chip"
+                self.event = replace(self.event, chip=True, t_chip_detected=float(tt.max()))
+            elif span > self.cfg.analysis_time:
+                self.status = "flat"
+        if self.status == "chip":
+            self.chip_params = params
+            self.chip_t0 = t0
+            pos = np.array([params[0], params[1], self.radius])
+            vel = np.array([params[2], params[3], params[4]])
+            self.trajectory = BallTrajectory.chip(
+                t0, pos, vel, self.model, self.chip_model, self.min_hop_height, self.radius
+            )
+            self.event = replace(
+                self.event, t=t0, pos=pos[:2].copy(), vel=vel, trajectory=self.trajectory
+            )
+
+    def _fit_flat(self, tt: np.ndarray, g: np.ndarray, prior_sigma: float) -> None:
+        """The kick velocity from the first frames (the model may not hold for long: spin,
+        bumps, a simulator's own kick model); fewer frames when those do not fit either."""
+        tau = tt - self.event.t
+        early = tau <= self.cfg.flat_fit_time
+        params, chi = fit_flat(
+            tau[early], g[early], self.origin, prior_sigma, self.sigma, self.model
+        )
+        dof = max(2 * int(early.sum()) - 4, 1)
+        if chi / dof > 9.0:
+            first = sorted(self._frames)[:2]
+            few = tt <= first[-1] + 1e-6
+            params, _ = fit_flat(tau[few], g[few], self.origin, prior_sigma, self.sigma, self.model)
+        self.flat_p0 = params[:2].copy()
+        self.flat_v = params[2:4].copy()
+        speed = float(math.hypot(*self.flat_v))
+        if speed > 1e-3:
+            vel = np.array([self.flat_v[0], self.flat_v[1], 0.0])
+            traj = BallTrajectory.flat(
+                self.event.t, self.flat_p0, self.flat_v, self.model, True, None, self.radius
+            )
+            self.event = replace(self.event, pos=self.flat_p0.copy(), vel=vel, trajectory=traj)
+
+    def _fit_chip(self, tt, g, cam, mz, prior_sigma):
+        """The best chip fit over candidate kick times between the last frame of the ball on
+        its old path and the first off it."""
+        cfg = self.cfg
+        lo, hi = self.t_before, min(self.t_after, float(tt.min()))
+        if hi <= lo:
+            lo = hi - 1.0 / 60.0
+        best = None
+        for t0 in np.linspace(lo, hi, 5):
+            prior = self.origin + self.origin_vel * (t0 - self.t_before)
+            params, chi = fit_chip(
+                tt - t0,
+                g,
+                cam,
+                mz,
+                prior,
+                prior_sigma,
+                self.sigma,
+                self.radius,
+                self.heading,
+                cfg.heading_prior_sigma,
+                cfg.chip_angle_prior,
+                cfg.chip_angle_prior_sigma,
+            )
+            if best is None or chi < best[1]:
+                best = (params, chi, float(t0))
+        return best

@@ -1,0 +1,226 @@
+"""Perception against the simulator's ground truth, `realistic` preset (noise, 45 ms vision and
+10 ms radio latency, missing ball detections). Each scenario is a few simulated seconds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from smallsize.geom import FieldGeometry
+from smallsize.perception import Perception
+from smallsize.sim.simulator import Simulator
+from smallsize.sim.truth import BLUE, YELLOW, TouchKind
+from smallsize.world.command import RobotCommand
+
+R = 0.0215
+
+
+def make(blue=1, yellow=1, seed=1):
+    sim = Simulator(
+        FieldGeometry.division_a(),
+        blue=blue,
+        yellow=yellow,
+        seed=seed,
+        realism="realistic",
+        auto_referee=False,
+    )
+    real = sim.realism
+    # without a referee the simulator puts blue on +x: we (blue) defend +x
+    per = Perception(
+        BLUE,
+        vision_latency=real.vision_latency,
+        radio_latency=real.radio_latency,
+        defend_positive_x=True,
+    )
+    return sim, per
+
+
+def norm(v):
+    """Vision frame -> ours (blue defends +x): turned by 180 degrees."""
+    return -np.asarray(v, float)
+
+
+def step(sim, per, cmds=None):
+    per.record_commands(cmds or {}, t_sent=sim.t)
+    out = sim.step(cmds or {})
+    per.step(out.vision, now=out.t)
+    return out
+
+
+def put_ball_at_front(sim, rid, pos, heading):
+    d = np.array([math.cos(heading), math.sin(heading)])
+    sim.teleport_robot(BLUE, rid, pos, heading)
+    sim.teleport_ball((*(np.asarray(pos) + d * (0.08 + R + 0.002)), R))
+
+
+def test_robots_are_tracked_better_than_detected_and_predicted_through_the_latency():
+    sim, per = make(blue=2, yellow=2, seed=3)
+    slot = {(s.team, s.robot_id): i for i, s in enumerate(sim.slots)}
+    truth = {}
+    raw, est, vel, pred_err, stale_err = [], [], [], [], []
+    preds = []
+    for k in range(150):
+        t = sim.t
+        cmds = {
+            BLUE: [
+                RobotCommand(0, forward=1.2 * math.sin(1.5 * t), left=0.6, angular=1.0),
+                RobotCommand(1, forward=1.5 if t % 1.0 < 0.5 else -0.5),
+            ],
+            YELLOW: [RobotCommand(0, left=1.0 * math.cos(2.0 * t)), RobotCommand(1)],
+        }
+        out = step(sim, per, cmds)
+        tr = out.truth
+        truth[round(out.t, 4)] = (tr.robot_pos.copy(), tr.robot_vel.copy())
+        if k < 30:
+            continue
+        for p in out.vision:
+            if p.HasField("detection"):
+                pos, _ = truth[round(p.detection.t_capture, 4)]
+                for r in p.detection.robots_blue:
+                    i = slot[(BLUE, r.robot_id)]
+                    raw.append(math.hypot(r.x / 1000 - pos[i, 0], r.y / 1000 - pos[i, 1]))
+        cap = per.world_at_capture()
+        pos, v = truth[round(cap.t_capture, 4)]
+        for r in cap.ours:
+            i = slot[(BLUE, r.robot_id)]
+            est.append(np.linalg.norm(r.pos - norm(pos[i])))
+            vel.append(np.linalg.norm(r.vel - norm(v[i])))
+        w = per.world(out.t)
+        preds.append((w.t, {r.robot_id: r.pos.copy() for r in w.ours}, cap))
+    for t_pred, ours, cap in preds:
+        key = round(round(t_pred / sim.frame_dt) * sim.frame_dt, 4)
+        if key not in truth:
+            continue
+        pos, _ = truth[key]
+        for rid, p in ours.items():
+            i = slot[(BLUE, rid)]
+            pred_err.append(np.linalg.norm(p - norm(pos[i])))
+            stale_err.append(np.linalg.norm(cap.our_robot(rid).pos - norm(pos[i])))
+
+    def rms(v):
+        return float(np.sqrt(np.mean(np.square(v))))
+
+    assert rms(est) < 0.8 * rms(raw)  # below the measurement noise
+    assert rms(vel) < 0.08
+    # the world we decide on is where our robots are when the next command acts, not where
+    # the cameras saw them 55 ms before
+    assert rms(pred_err) < 0.25 * rms(stale_err)
+    assert rms(pred_err) < 0.01
+
+
+def test_a_flat_kick_is_detected_within_three_frames_with_its_kicker():
+    sim, per = make(blue=2, yellow=1, seed=4)
+    sim.teleport_robot(YELLOW, 0, (-5.0, -4.0), 0.0)
+    sim.teleport_robot(BLUE, 1, (-5.0, 4.0), 0.0)
+    stand = {BLUE: [RobotCommand(0)]}
+    for pos, heading, speed in (((1.0, 0.8), -0.7, 5.0), ((-2.0, -1.0), 2.4, 3.0)):
+        for _ in range(3):  # a robot keeps its last command (kicker armed) for 0.1 s
+            step(sim, per, stand)
+        put_ball_at_front(sim, 0, pos, heading)
+        for _ in range(25):
+            step(sim, per, stand)
+        n = len(per.kicks)
+        first_after = None
+        for _ in range(30):
+            cmd = {BLUE: [RobotCommand(0, kick_speed=speed)]} if first_after is None else {}
+            out = step(sim, per, cmd)
+            if first_after is None and any(t.kind is TouchKind.KICK for t in out.truth.touches):
+                first_after = out.t
+                v_true = out.truth.ball_vel.copy()
+            if len(per.kicks) > n:
+                break
+        assert first_after is not None and len(per.kicks) == n + 1
+        kick = per.kicks[-1]
+        frames = round((kick.t_detected - first_after) / sim.frame_dt) + 1
+        assert frames <= 3
+        assert kick.robot == (BLUE, 0) and not kick.chip
+        assert kick.speed == pytest.approx(np.linalg.norm(v_true), abs=0.3)
+        assert abs(kick.direction - math.atan2(v_true[1], v_true[0])) < 0.05
+        # the world state (our frame) carries it while the ball moves
+        w = per.world()
+        assert w.kick is not None and w.kick.robot == (BLUE, 0)
+        assert np.allclose(w.kick.vel[:2], -kick.vel[:2])
+
+
+@pytest.mark.parametrize(
+    "pos, heading, speed, angle",
+    [((1.2, 1.0), -0.6, 3.0, 45.0), ((-1.5, -0.8), 2.6, 2.5, 50.0)],
+)
+def test_a_chip_is_recognised_and_its_touchdown_predicted_from_150_ms_of_flight(
+    pos, heading, speed, angle
+):
+    sim, per = make(blue=1, yellow=1, seed=1)
+    sim.teleport_robot(YELLOW, 0, (-5.0, -4.0), 0.0)
+    put_ball_at_front(sim, 0, pos, heading)
+    for _ in range(25):
+        step(sim, per)
+    cmd = {BLUE: [RobotCommand(0, kick_speed=speed, kick_angle_deg=angle)]}
+    t_kick = touchdown = predicted = None
+    airborne = False
+    z_err = []
+    for _ in range(80):
+        out = step(sim, per, cmd if t_kick is None else {})
+        tr = out.truth
+        if t_kick is None and any(t.kind is TouchKind.CHIP for t in tr.touches):
+            t_kick = tr.touches[0].t
+        if t_kick is not None:
+            if tr.ball_pos[2] > R + 0.01:
+                airborne = True
+            elif airborne and touchdown is None:
+                touchdown = tr.ball_pos[:2].copy()
+        if predicted is None and t_kick is not None and per.t_capture >= t_kick + 0.15 - 1e-6:
+            kick = per.kicks[-1]
+            assert kick.chip and kick.robot == (BLUE, 0)
+            predicted = kick.touchdown[1].copy()
+            # the flight in the world state: in the air, chipped, at the right height
+            w = per.world_at_capture()
+            assert w.ball.chipped and w.ball.pos[2] > 0.1
+            assert w.ball_trajectory.chipped
+        if predicted is not None and airborne and touchdown is None:
+            w = per.world(out.t, lookahead=0.0)
+            z_err.append(abs(w.ball.pos[2] - tr.ball_pos[2]))
+    assert touchdown is not None and predicted is not None
+    assert np.linalg.norm(predicted - touchdown) < 0.15
+    # its height while it flies (one camera: the fit firms up as the flight goes on)
+    assert np.mean(z_err) < 0.05 and max(z_err) < 0.1
+
+
+def test_a_rolling_ball_is_tracked_with_its_velocity():
+    sim, per = make(blue=0, yellow=1, seed=2)
+    sim.teleport_robot(YELLOW, 0, (-5.0, -4.0), 0.0)
+    sim.teleport_ball((-3.0, -1.0, R), (2.0, 1.0, 0.0))
+    truth = {}
+    perr, verr = [], []
+    for k in range(120):
+        out = step(sim, per)
+        truth[round(out.t, 4)] = (out.truth.ball_pos.copy(), out.truth.ball_vel.copy())
+        if k < 20:
+            continue
+        cap = per.world_at_capture()
+        p, v = truth[round(cap.t_capture, 4)]
+        perr.append(np.linalg.norm(cap.ball.pos[:2] - norm(p[:2])))
+        verr.append(np.linalg.norm(cap.ball.vel[:2] - norm(v[:2])))
+    assert float(np.sqrt(np.mean(np.square(verr)))) < 0.1
+    assert float(np.sqrt(np.mean(np.square(perr)))) < 0.003
+    # where it stops: the rolling model from the current state, against the simulator's
+    traj = per.world_at_capture().ball_trajectory
+    for _ in range(400):
+        out = step(sim, per)
+    # (a velocity error of 0.03 m/s moves the stop of a 1.5 m/s ball by 0.13 m)
+    assert np.linalg.norm(traj.stop_position - norm(out.truth.ball_pos[:2])) < 0.15
+
+
+def test_the_world_is_team_normalized_from_the_referee_side():
+    sim, per = make(blue=1, yellow=1, seed=5)
+    sim.teleport_robot(BLUE, 0, (2.0, 1.0), 0.0)
+    sim.teleport_robot(YELLOW, 0, (-2.0, -1.0), 0.0)
+    for _ in range(10):
+        step(sim, per)
+    per.set_side_from_referee(blue_team_on_positive_half=True)
+    w = per.world_at_capture()
+    assert w.our_robot(0).pos[0] == pytest.approx(-2.0, abs=0.01)  # our half is -x
+    assert w.their_robot(0).pos[0] == pytest.approx(2.0, abs=0.01)
+    per.set_side_from_referee(blue_team_on_positive_half=False)
+    assert per.world_at_capture().our_robot(0).pos[0] == pytest.approx(2.0, abs=0.01)

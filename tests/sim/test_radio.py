@@ -46,3 +46,12 @@ def test_simulator_applies_a_robots_own_radio_latency():
         out = sim.step(go)
     speeds = np.hypot(*out.truth.robot_vel[[sim.robot_slot(BLUE, 0), sim.robot_slot(BLUE, 1)]].T)
     assert speeds[0] > 0.2 and speeds[1] < 1e-3
+
+
+def test_a_kick_order_acts_only_in_the_frame_it_arrives():
+    link = RadioLink(1, latency=0.0, loss_prob=0.0, rng=np.random.default_rng(0))
+    link.send(0.0, np.array([0]), np.array([[1.0, 0, 0, 5.0, 0, 3000.0]]))
+    first, _ = link.deliver(0.0)
+    later, fresh = link.deliver(0.05)
+    assert first[0, 3] == 5.0 and later[0, 3] == 0.0
+    assert fresh[0] and later[0, 0] == 1.0 and later[0, 5] == 3000.0  # motion and dribbler stay

@@ -60,4 +60,7 @@ class RadioLink:
                 self._due, self._slots = self._due[keep], self._slots[keep]
                 self._commands = self._commands[keep]
         fresh = t - self._heard <= COMMAND_TIMEOUT
-        return np.where(fresh[:, None], self.current, 0.0), fresh
+        out = np.where(fresh[:, None], self.current, 0.0)
+        # A kick order acts in the frame its packet arrives, not for as long as it is remembered.
+        self.current[:, 3] = 0.0
+        return out, fresh

@@ -24,7 +24,7 @@ class Realism:
     radio_loss_prob: float = 0.0
     # Overlap between neighbouring cameras' views: a point this much farther from a camera than
     # from its nearest camera is still seen by it.
-    camera_overlap: float = 0.4
+    camera_overlap: float = 1.0
 
     def with_(self, **changes) -> Realism:
         return replace(self, **changes)

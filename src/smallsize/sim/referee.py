@@ -1491,7 +1491,7 @@ def _well_formed(truth: SimTruth) -> bool:
         )
         and bool(np.isfinite(pos).all())
         and bool(np.isfinite(vel).all())
-        and bool(np.isin(truth.robot_team, TEAMS).all())
+        and bool(((truth.robot_team == YELLOW) | (truth.robot_team == BLUE)).all())
         and all(
             isinstance(tc, BallTouch) and _finite(tc.t) and _finite(tc.speed)
             for tc in truth.touches

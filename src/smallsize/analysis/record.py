@@ -47,6 +47,20 @@ _FREE_KICKS = {
     Cmd.INDIRECT_FREE_BLUE: BLUE,
 }
 _PENALTIES = {Cmd.PREPARE_PENALTY_YELLOW: YELLOW, Cmd.PREPARE_PENALTY_BLUE: BLUE}
+# Events that are not offenses (or are consequences of counted ones: cards).
+_NOT_FOULS = {
+    "POSSIBLE_GOAL",
+    "GOAL",
+    "INVALID_GOAL",
+    "PLACEMENT_SUCCEEDED",
+    "PLACEMENT_FAILED",
+    "BALL_LEFT_FIELD_TOUCH_LINE",
+    "BALL_LEFT_FIELD_GOAL_LINE",
+    "MULTIPLE_FOULS",
+    "MULTIPLE_CARDS",
+    "NO_PROGRESS_IN_GAME",
+    "PENALTY_KICK_FAILED",
+}
 _PLAYING = {Cmd.NORMAL_START, Cmd.FORCE_START, *_FREE_KICKS}
 
 
@@ -214,14 +228,7 @@ class MatchRecorder:
             sub = getattr(event, kind)
             if sub.DESCRIPTOR.fields_by_name.get("by_team") is not None and sub.HasField("by_team"):
                 by_team = sub.by_team
-        if by_team in (YELLOW, BLUE) and name not in (
-            "POSSIBLE_GOAL",
-            "PLACEMENT_SUCCEEDED",
-            "BALL_LEFT_FIELD_TOUCH_LINE",
-            "BALL_LEFT_FIELD_GOAL_LINE",
-            "PLACEMENT_FAILED",
-            "INVALID_GOAL",
-        ):
+        if by_team in (YELLOW, BLUE) and name not in _NOT_FOULS:
             self.fouls[by_team][name] += 1
 
     # --- output -------------------------------------------------------------------------

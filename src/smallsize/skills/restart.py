@@ -1,0 +1,95 @@
+"""No double touch (ssl-rules.md §3): after our free kick or kick-off, the kicker must not touch
+the ball again until another robot has touched it or the game has stopped.
+
+The kicking tactic records the kick with `note_restart_kick`; the record lives in the team's
+shared dict (`ctx.shared["restart_kicker"]`) so every tactic the kicker runs next, and role
+assignment, can see it. `double_touch_forbidden` answers "may this robot play the ball?" and
+clears the record once another robot touched the ball or play stopped. `keep_away` is what a
+kicker under the ban does: back off the ball, facing it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from smallsize.skills.ball import BALL_RADIUS, ROBOT_RADIUS, BallView
+from smallsize.skills.base import make_intent
+from smallsize.skills.legal import ball_keepout, legal_point
+from smallsize.tactics.base import Intent
+from smallsize.world.game_state import Phase
+from smallsize.world.state import RobotState
+
+__all__ = [
+    "RestartKick",
+    "double_touch_forbidden",
+    "keep_away",
+    "note_restart_kick",
+]
+
+KEY = "restart_kicker"
+# Another robot this close (centre to ball centre, m) counts as touching the ball.
+TOUCH_DISTANCE = ROBOT_RADIUS + BALL_RADIUS + 0.012
+KEEP_AWAY = 0.35  # m, robot centre to ball while the ban holds
+
+
+@dataclass(frozen=True)
+class RestartKick:
+    robot_id: int
+    t: float
+    ball_pos: tuple[float, float]
+
+
+def note_restart_kick(ctx, robot_id: int, ball_xy) -> None:
+    ctx.shared[KEY] = RestartKick(robot_id, ctx.t, (float(ball_xy[0]), float(ball_xy[1])))
+
+
+def double_touch_forbidden(ctx, robot_id: int, ball: BallView | None = None) -> bool:
+    """True while `robot_id` kicked our restart and nobody else touched the ball since."""
+    rec = ctx.shared.get(KEY)
+    if not isinstance(rec, RestartKick):
+        return False
+    game = ctx.game
+    if game is not None and game.phase in (
+        Phase.HALT,
+        Phase.STOP,
+        Phase.BALL_PLACEMENT,
+        Phase.KICKOFF_PREPARE,
+        Phase.PENALTY_PREPARE,
+        Phase.TIMEOUT,
+    ):
+        ctx.shared.pop(KEY, None)  # the game stopped: the ban ends
+        return False
+    world = ctx.world
+    bp = np.asarray(world.ball.pos, float)[:2] if ball is None else ball.pos
+    if np.all(np.isfinite(bp)) and ctx.t > rec.t + 0.05:
+        others = [r for r in world.ours if r.robot_id != rec.robot_id] + list(world.theirs)
+        for r in others:
+            if np.all(np.isfinite(r.pos)) and math.hypot(*(r.pos - bp)) < TOUCH_DISTANCE:
+                ctx.shared.pop(KEY, None)  # someone else touched it
+                return False
+    return rec.robot_id == robot_id
+
+
+def keep_away(ctx, robot: RobotState, ball: BallView, label: str = "no double touch") -> Intent:
+    """Back off the ball (it may not be touched again), facing it."""
+    if not ball.known:
+        return make_intent(robot.pos, robot.heading, fallback=robot.pos, label=label)
+    rel = robot.pos - ball.pos
+    d = float(math.hypot(*rel))
+    direction = rel / d if d > 1e-6 else np.array([-1.0, 0.0])
+    keep = max(KEEP_AWAY, ball_keepout(ctx.game))
+    spot = robot.pos if d >= keep else ball.pos + direction * keep
+    if ball.speed > 0.3:
+        # A ball coming at us (a rebound): step off its path.
+        v = ball.vel / ball.speed
+        along = float(rel @ v)
+        across = float(rel[0] * v[1] - rel[1] * v[0])
+        if along > 0.0 and abs(across) < 0.3 and along < 2.0:
+            side = np.array([v[1], -v[0]]) * (1.0 if across >= 0 else -1.0)
+            spot = robot.pos + side * (0.35 - abs(across))
+    spot = legal_point(ctx, robot.robot_id, spot)
+    face = math.atan2(*(ball.pos - spot)[::-1])
+    return make_intent(spot, face, avoid_ball=True, fallback=robot.pos, label=label)

@@ -265,6 +265,7 @@ class Team:
                     is_goalie=rid == game.our_goalie,
                     allow_own_defense_area=it.allow_own_defense_area,
                     allow_their_defense_area=it.allow_their_defense_area,
+                allow_outside_field=it.allow_outside_field,
                     priority=it.priority,
                 )
             )

@@ -431,7 +431,7 @@ def test_half_time_swaps_sides_and_gives_the_kickoff_to_the_other_team():
     w.ball_vel[:] = (0.3, 0.0, 0.0)  # keep progress so no NO_PROGRESS stop
     u = w.run_until(lambda u: u.message.stage == Ref.NORMAL_HALF_TIME, 4.0)
     assert left / 1e6 <= 3.0
-    assert u.message.command == Ref.HALT
+    assert u.message.command == Ref.STOP  # the teams change sides during the break
     assert u.message.blue_team_on_positive_half is True  # swapped
     assert u.message.next_command == Ref.PREPARE_KICKOFF_BLUE  # yellow kicked off the 1st half
     assert u.message.stage_time_left == pytest.approx(2_000_000, abs=DT * 1e6 + 1)

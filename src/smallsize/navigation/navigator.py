@@ -62,6 +62,8 @@ class NavTarget:
     is_goalie: bool = False  # may enter our defense area; exempt from the penalty line
     allow_own_defense_area: bool = False
     allow_their_defense_area: bool = False
+    # May go past the field lines up to the wall (ball placement of a ball that went out).
+    allow_outside_field: bool = False
     priority: int = 0  # higher goes first in the safety search (ties: list order)
 
     def __post_init__(self) -> None:
@@ -526,6 +528,8 @@ class _Frame:
                 a[_THEIR_DA] = False
             if tg.is_goalie:
                 a[_PENALTY] = False
+            if tg.allow_outside_field:
+                a[_KEEP_IN] = False
         masks = allowed[:, kind]
         masks &= owner_all[None, :] != self_idx[:, None]
         self.masks = masks

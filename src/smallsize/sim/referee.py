@@ -24,8 +24,9 @@ Match flow
   NORMAL_START, FORCE_START or DIRECT_FREE_* (stopped in HALT, STOP, PREPARE_*, BALL_PLACEMENT).
   The half-time break counts down whatever the command. *_PRE stages and POST_GAME report 0.
 - End of a half: when the clock reaches 0 during play (or at a restart, except a penalty, which
-  is still taken): HALT; after the 1st half the stage becomes NORMAL_HALF_TIME for `half_time_s`
-  (default 5 s, not the rules' 300 s: a simulated match need not wait), the sides swap
+  is still taken): after the 1st half the stage becomes NORMAL_HALF_TIME for `half_time_s`
+  (default 12 s, not the rules' 300 s: a simulated match need not wait, but the teams need the
+  time to change sides), with STOP so they can, no fouls judged in the break, the sides swap
   (`blue_team_on_positive_half` flips), placement failures reset, then NORMAL_SECOND_HALF_PRE with
   HALT -> STOP -> kick-off for the team that did not kick off the 1st half. After the 2nd half:
   POST_GAME with HALT. A team with >= 10 goals and a lead > 1 ends the match early (POST_GAME).
@@ -264,7 +265,9 @@ class RefereeConfig:
 
     division: str = "A"  # "A" or "B": free-kick, no-progress and keeper times, robot count
     half_duration_s: float = 300.0  # s, playing time of each half (rules: 300 s)
-    half_time_s: float = 5.0  # s, half-time break (rules: 300 s; a simulated match need not wait)
+    # s, half-time break (rules: 300 s; a simulated match need not wait, but the teams must have
+    # time to change sides at STOP speed: 12 m at 1.25 m/s)
+    half_time_s: float = 12.0
     yellow_name: str = "Yellow"
     blue_name: str = "Blue"
     yellow_goalkeeper: int = 0  # robot id
@@ -612,6 +615,8 @@ class AutoReferee:
             self._crossed_half = False
 
     def _run_fouls(self, truth: SimTruth) -> None:
+        if self._stage == Ref.NORMAL_HALF_TIME:
+            return  # the teams are changing sides; nothing is judged in the break
         ctx = self._context(truth)
         for det in self._detectors:
             for ev in det.check(truth, ctx):
@@ -1258,7 +1263,8 @@ class AutoReferee:
             for tm in self._teams.values():
                 tm.placement_failures = 0
             self._pending = Restart("kickoff", other_team(self.config.first_kickoff_team))
-            self._set_command(Ref.HALT)
+            # STOP, not HALT: the teams change sides during the break (at STOP speed).
+            self._set_command(Ref.STOP)
             self._status = "Half time"
         else:
             self._end_match()

@@ -143,6 +143,7 @@ class TacticRunner:
                                      intent.max_speed, is_goalie=rid == game.our_goalie,
                                      allow_own_defense_area=intent.allow_own_defense_area,
                                      allow_their_defense_area=intent.allow_their_defense_area,
+                                     allow_outside_field=intent.allow_outside_field,
                                      priority=intent.priority))
             extras[rid] = intent
         out = self.nav.step(world, targets, NavigationRules())

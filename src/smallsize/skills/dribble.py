@@ -27,7 +27,8 @@ import numpy as np
 from smallsize.skills.approach import Approach, ApproachState
 from smallsize.skills.ball import TOUCH, BallView, heading_vec, on_face, unit
 from smallsize.skills.base import Skill, make_intent
-from smallsize.skills.legal import is_goalie, legal_point
+from smallsize.skills.legal import DEFAULT as DEFAULT_LEGAL
+from smallsize.skills.legal import LegalParams, is_goalie, legal_point
 from smallsize.tactics.base import Intent
 from smallsize.world.state import RobotState
 
@@ -57,6 +58,8 @@ class DribbleParams:
     dribbler_rpm: float = 3000.0
     # A carry longer than this (m) is released first (None: no limit, e.g. ball placement).
     max_distance: float | None = None
+    # Where the robot may go (a placer may follow a ball past the field lines).
+    legal: LegalParams = DEFAULT_LEGAL
 
 
 class Dribble(Skill):
@@ -98,6 +101,7 @@ class Dribble(Skill):
                             ctx,
                             robot.robot_id,
                             q,
+                            self.params.legal,
                             allow_own_area=allow_areas,
                             allow_their_area=allow_areas,
                         )
@@ -175,7 +179,7 @@ class Dribble(Skill):
 
         def legal(q):
             return legal_point(
-                ctx, robot.robot_id, q, allow_own_area=own, allow_their_area=allow_areas
+                ctx, robot.robot_id, q, p.legal, allow_own_area=own, allow_their_area=allow_areas
             )
 
         if self.state == S.GRAB:

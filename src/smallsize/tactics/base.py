@@ -32,6 +32,7 @@ class Intent:
     max_speed: float | None = None
     allow_own_defense_area: bool = False
     allow_their_defense_area: bool = False
+    allow_outside_field: bool = False  # past the field lines, up to the wall (ball placement)
     kick_speed: float = 0.0  # m/s; > 0 arms the kicker for this frame
     kick_angle_deg: float = 0.0  # > 0 chips
     dribbler_rpm: float = 0.0

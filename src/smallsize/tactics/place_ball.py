@@ -29,7 +29,7 @@ import numpy as np
 from smallsize.skills.ball import BALL_RADIUS, ROBOT_RADIUS, heading_vec
 from smallsize.skills.base import make_intent
 from smallsize.skills.dribble import Dribble, DribbleParams, DribbleState
-from smallsize.skills.legal import legal_point
+from smallsize.skills.legal import LegalParams, legal_point
 from smallsize.skills.play_ball import BallTracker
 from smallsize.strategy.play import TacticCall
 from smallsize.tactics.base import Intent, Status, Tactic, TacticContext
@@ -74,7 +74,9 @@ class PlaceBall(Tactic):
         super().__init__()
         self.params = params or PlaceBallParams()
         self.ball = BallTracker()
-        self.dribble = Dribble(replace(self.params.dribble, max_distance=None))
+        # No dribble limit while placing, and the run-off up to the wall is allowed.
+        self.dribble = Dribble(replace(self.params.dribble, max_distance=None,
+                                       legal=LegalParams(run_off=1.0)))
         self.state = S.CARRY
         self.why = "start"
         self.since = 0.0
@@ -105,6 +107,10 @@ class PlaceBall(Tactic):
             self.go(S.PLACED, f"placed {off:.3f} m from the target", t)
 
     def step(self, ctx: TacticContext, robot: RobotState) -> Intent:
+        # A ball to place may lie past the field lines: the placer may follow it to the wall.
+        return replace(self._step(ctx, robot), allow_outside_field=True)
+
+    def _step(self, ctx: TacticContext, robot: RobotState) -> Intent:
         p = self.params
         ball = self.ball.update(ctx.world)
         target = None if ctx.game is None else ctx.game.placement_target

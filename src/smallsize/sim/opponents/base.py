@@ -110,6 +110,7 @@ class ScriptedOpponent:
                              is_goalie=goalie is not None and rid == goalie.robot_id,
                              allow_own_defense_area=it.allow_own_defense_area,
                              allow_their_defense_area=it.allow_their_defense_area,
+                allow_outside_field=it.allow_outside_field,
                              priority=it.priority)
                    for rid, it in intents.items()]
         out = self.nav.step(world, targets, rules)

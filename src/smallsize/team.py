@@ -269,7 +269,11 @@ class Team:
                     priority=it.priority,
                 )
             )
-        out = self.navigator.step(world, targets, rules)
+        try:
+            out = self.navigator.step(world, targets, rules)
+        except Exception:  # noqa: BLE001 - a planning failure must not stop the team
+            log.exception("navigation failed; all robots stop this frame")
+            return [RobotCommand(t.robot_id) for t in targets], {"error": "navigation failed"}
         commands = []
         for c in out.commands:
             it = intents[c.robot_id]

@@ -208,6 +208,11 @@ class Profile2D:
         return self.x.velocity(t), self.y.velocity(t)
 
 
+def _log_ratio(a: float, b: float) -> float:
+    """log(a / b), kept finite for zero durations."""
+    return math.log(max(a, 1e-12) / max(b, 1e-12))
+
+
 def _sync_alpha(
     dx: float,
     dy: float,
@@ -235,14 +240,18 @@ def _sync_alpha(
     )
     if tx_hi <= ty_hi:
         return hi
-    f_lo, f_hi = math.log(tx_lo / ty_lo), math.log(tx_hi / ty_hi)
+    if min(tx_lo, ty_lo, tx_hi, ty_hi) <= 0.0 or not math.isfinite(tx_lo + ty_lo + tx_hi + ty_hi):
+        return 0.5 * (lo + hi)  # a degenerate axis (zero time): no synchronisation to find
+    f_lo, f_hi = _log_ratio(tx_lo, ty_lo), _log_ratio(tx_hi, ty_hi)
     alpha = 0.5 * (lo + hi)
     side = 0
     for _ in range(iterations):
+        if f_hi == f_lo:
+            break  # flat: both axes take the same time for every split
         alpha = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
         c, s = math.cos(alpha), math.sin(alpha)
-        fa = math.log(
-            _duration(dx, v0x, v_max * c, a_max * c) / _duration(dy, v0y, v_max * s, a_max * s)
+        fa = _log_ratio(
+            _duration(dx, v0x, v_max * c, a_max * c), _duration(dy, v0y, v_max * s, a_max * s)
         )
         if abs(fa) < tolerance:
             break

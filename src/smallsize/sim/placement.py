@@ -109,10 +109,16 @@ def in_field(field: FieldGeometry, p: Point) -> bool:
     return abs(p[0]) <= field.half_length and abs(p[1]) <= field.half_width
 
 
-def beyond_wall(field: FieldGeometry, p: Point) -> bool:
-    """True when p lies outside the field walls (the ball was kicked over the boundary)."""
-    wx = field.half_length + field.boundary_width_goal_line
-    wy = field.half_width + field.boundary_width
+# A ball closer than this to the boundary wall cannot be reached by a robot's dribbler (the robot
+# would have to stand in the wall), so the referee places it, as a human referee would.
+WALL_REACH = 0.12  # m
+
+
+def beyond_wall(field: FieldGeometry, p: Point, reach: float = 0.0) -> bool:
+    """True when p lies outside the field walls (the ball was kicked over the boundary), or
+    within `reach` of them."""
+    wx = field.half_length + field.boundary_width_goal_line - reach
+    wy = field.half_width + field.boundary_width - reach
     return abs(p[0]) > wx or abs(p[1]) > wy
 
 

@@ -136,6 +136,7 @@ from smallsize.proto import ssl_gc_game_event_pb2 as ge_pb2
 from smallsize.proto import ssl_gc_referee_message_pb2 as ref_pb2
 from smallsize.sim.fouls import FoulContext, FoulRules, default_detectors, make_event
 from smallsize.sim.placement import (
+    WALL_REACH,
     beyond_wall,
     defense_area,
     goal_line_spot,
@@ -682,7 +683,10 @@ class AutoReferee:
                 self._ref_target = None
             else:
                 placer = self._placing_team(r)
-                if placer == 0 or beyond_wall(self.field, ball):
+                # A ball on the carpet at the wall: no robot can get it out (not a chip in
+                # flight over the wall, which is a boundary crossing).
+                at_wall = float(self._ball[2]) < 0.05 and beyond_wall(self.field, ball, WALL_REACH)
+                if placer == 0 or beyond_wall(self.field, ball) or at_wall:
                     self._placed = True
                     self._ref_target = target
                     self._teleport_ball(target)

@@ -76,7 +76,7 @@ class PlaceBall(Tactic):
         self.ball = BallTracker()
         # No dribble limit while placing, and the run-off up to the wall is allowed.
         self.dribble = Dribble(replace(self.params.dribble, max_distance=None,
-                                       legal=LegalParams(run_off=1.0)))
+                                       legal=LegalParams(run_off=1.0, wall_margin=0.005)))
         self.state = S.CARRY
         self.why = "start"
         self.since = 0.0

@@ -14,19 +14,22 @@ navigation (rule zones, STOP speed, defense areas) as the real team, and use its
 from __future__ import annotations
 
 import functools
+import logging
 import math
 
 import numpy as np
 
+from smallsize.navigation.game_rules import navigation_rules
 from smallsize.navigation.navigator import Navigator, NavTarget
 from smallsize.sim.scenario import world_from_truth
 from smallsize.strategy import parse_play
 from smallsize.strategy.play import TacticCall
 from smallsize.tactics import registry
 from smallsize.tactics.base import Intent, TacticContext
-from smallsize.navigation.game_rules import navigation_rules
 from smallsize.world.command import RobotCommand
 from smallsize.world.game_state import GameStateTracker, Phase
+
+log = logging.getLogger(__name__)
 
 OPPONENTS = ("naive", "wall")
 
@@ -113,7 +116,11 @@ class ScriptedOpponent:
                 allow_outside_field=it.allow_outside_field,
                              priority=it.priority)
                    for rid, it in intents.items()]
-        out = self.nav.step(world, targets, rules)
+        try:
+            out = self.nav.step(world, targets, rules)
+        except Exception:  # noqa: BLE001 - a scripted opponent must not stop the match
+            log.exception("opponent navigation failed; its robots stop this frame")
+            return [RobotCommand(t.robot_id) for t in targets]
         playing = not game.stopped
         return [RobotCommand(c.robot_id, c.forward, c.left, c.angular,
                              intents[c.robot_id].kick_speed if playing else 0.0,

@@ -564,6 +564,11 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--list", action="store_true", help="list the benchmarks")
     bench.add_argument("--json-out", metavar="PATH", help="also write the JSON to PATH")
     _add_match_parser(commands)
+    # These two parse their own arguments (the rest of the command line).
+    commands.add_parser("eval-plot", help="render the pass evaluation of a situation as a PNG",
+                        add_help=False)
+    commands.add_parser("calibrate", help="fit the one-touch aiming model (calibrate one-touch)",
+                        add_help=False)
     return parser
 
 
@@ -571,6 +576,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     try:
         args, extra = parser.parse_known_args(list(sys.argv[1:] if argv is None else argv))
+        if args.command == "eval-plot":
+            from smallsize.analysis.eval_plot import main as eval_plot_main
+
+            return eval_plot_main(extra)
+        if args.command == "calibrate":
+            from smallsize.sim.calibrate import main as calibrate_main
+
+            return calibrate_main(extra)
         if extra and args.command != "bench":
             parser.error(f"unrecognized arguments: {' '.join(extra)}")
     except SystemExit as e:  # argparse exits on --help and usage errors; report as a status

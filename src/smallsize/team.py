@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from smallsize.evaluation.one_touch_config import load_one_touch_params
 from smallsize.evaluation.opponent_roles import assign_opponent_roles
 from smallsize.evaluation.predicates import WorldPredicates
 from smallsize.geom import FieldGeometry
@@ -27,6 +28,8 @@ from smallsize.navigation.game_rules import navigation_rules
 from smallsize.navigation.navigator import Navigator, NavTarget
 from smallsize.perception.perception import Perception
 from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
+from smallsize.skills.one_touch_aim import SHARED_KEY as ONE_TOUCH_KEY
+from smallsize.skills.one_touch_aim import OneTouchParams
 from smallsize.strategy import DEFAULT_PLAYBOOK, PlaySelector, load_playbook
 from smallsize.strategy.game_states import game_state_name
 from smallsize.strategy.roles import RoleAssigner
@@ -55,6 +58,8 @@ class TeamConfig:
     adapt_weights: bool = True
     # Saved play weights to start from (JSON or .plb), or None for the playbook's priors.
     weights: Path | None = None
+    # The team configuration (calibrated one-touch model, ...); missing file: defaults.
+    team_config: Path = Path(__file__).resolve().parents[2] / "config" / "team.toml"
 
 
 @dataclass(frozen=True)
@@ -115,6 +120,9 @@ class Team:
         self.navigator = Navigator(self.perception.field, rng=self._rng_nav)
         self.passes = PassBoard()
         self.shared: dict[str, Any] = {"passes": self.passes}
+        one_touch = load_one_touch_params(self.config.team_config, missing_ok=True)
+        if one_touch:
+            self.shared[ONE_TOUCH_KEY] = OneTouchParams(**one_touch)
         self._roles: dict[int, Tactic] = {}  # role number -> tactic object of the current step
         self._calls: dict[int, Any] = {}
         self._goalie: Tactic | None = None

@@ -257,10 +257,17 @@ class Navigator:
         direct = t[:n] >= 1.0
         if len(inside):
             direct[inside] = obs.ray_cast(starts[inside], goals[inside], masks[inside]) >= 1.0
-        # ERRT for the blocked ones, all in lockstep.
         paths: dict[int, np.ndarray] = {}
+        # A robot that starts inside an obstacle (deep in a defense area it must leave, inside a
+        # rule zone that just began) first drives straight to the nearest free point.
+        trapped = np.flatnonzero(~direct & ~obs.points_free(starts, masks))
+        for i in trapped:
+            exit_point = obs.nearest_free(starts[i], masks[i], prm.errt.goal_clearance)
+            paths[active[i][0].robot_id] = np.stack([starts[i], exit_point])
+            direct[i] = True
+        # ERRT for the blocked ones, all in lockstep.
         for i in np.flatnonzero(direct):
-            paths[active[i][0].robot_id] = np.stack([starts[i], goals[i]])
+            paths.setdefault(active[i][0].robot_id, np.stack([starts[i], goals[i]]))
         plans: dict[int, PlanResult] = {}
         blocked = np.flatnonzero(~direct)
         if len(blocked):

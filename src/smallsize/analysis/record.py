@@ -49,6 +49,7 @@ _FREE_KICKS = {
 _PENALTIES = {Cmd.PREPARE_PENALTY_YELLOW: YELLOW, Cmd.PREPARE_PENALTY_BLUE: BLUE}
 # Events that are not offenses (or are consequences of counted ones: cards).
 _NOT_FOULS = {
+    "AIMLESS_KICK",  # a restart for the opponent (Division B), not counted as a foul
     "POSSIBLE_GOAL",
     "GOAL",
     "INVALID_GOAL",

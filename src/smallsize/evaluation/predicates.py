@@ -124,7 +124,7 @@ class PossessionParams:
     # m; both teams at the ball: the one nearer by more than this claims it, else nobody does
     contest_margin: float = 0.03
     # s; a loose ball's race must be won by this much to flip offense/defense (no flicker on ties)
-    race_margin: float = 0.10
+    race_margin: float = 0.40
     # m/s and m/s^2; the robots' capability in the race (tactics.base uses the same figures)
     robot_speed: float = 2.0
     robot_accel: float = 3.0

@@ -27,7 +27,8 @@ import numpy as np
 from smallsize.geom import normalize_angle
 from smallsize.skills.ball import TOUCH, BallView, guarded_kick, heading_vec, on_face
 from smallsize.skills.base import Skill, make_intent
-from smallsize.skills.legal import is_goalie, legal_point, rule_speed, waiting_spot
+from smallsize.skills.legal import DEFAULT as DEFAULT_LEGAL
+from smallsize.skills.legal import LegalParams, is_goalie, legal_point, rule_speed, waiting_spot
 from smallsize.tactics.base import Intent
 from smallsize.world.state import RobotState
 
@@ -63,6 +64,8 @@ class ApproachParams:
     # The touch target must lie this close to where it is wanted (m), else the spot counts as
     # illegal (in a defense area, beyond the field).
     legal_tol: float = 0.03
+    # Where the robot may go (a ball placer may follow the ball past the field lines).
+    legal: LegalParams = DEFAULT_LEGAL
 
 
 class Approach(Skill):
@@ -153,6 +156,7 @@ class Approach(Skill):
                 ctx,
                 robot.robot_id,
                 q,
+                p.legal,
                 allow_own_area=allow_own_area,
                 allow_their_area=allow_their_area,
             )

@@ -24,7 +24,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from smallsize.skills.approach import Approach, ApproachState
+from smallsize.skills.approach import Approach, ApproachParams, ApproachState
 from smallsize.skills.ball import TOUCH, BallView, heading_vec, on_face, unit
 from smallsize.skills.base import Skill, make_intent
 from smallsize.skills.legal import DEFAULT as DEFAULT_LEGAL
@@ -75,7 +75,7 @@ class Dribble(Skill):
     def __init__(self, params: DribbleParams | None = None) -> None:
         super().__init__()
         self.params = params or DribbleParams()
-        self.grab = Approach()
+        self.grab = Approach(ApproachParams(legal=self.params.legal))
         self.mode = "push"
         self.direction: np.ndarray | None = None
         self.carry_start: np.ndarray | None = None

@@ -90,6 +90,7 @@ def run_match(
         else Team(YELLOW, field, seed=config.seed + 1)
     )
     recorder = MatchRecorder(field.half_length, field.half_width, field.goal_width)
+    names = {BLUE: "smallsize", YELLOW: config.opponent}
     writer = LogWriter(config.log_path) if config.log_path else None
     commands: dict = {}
     start = time.perf_counter()
@@ -132,14 +133,15 @@ def run_match(
             now = time.perf_counter()
             if progress is not None and now - last_progress > 1.0:
                 last_progress = now
-                progress(min(_played(sim) / total, 1.0), stage_name, recorder.summary()["score"])
+                score = recorder.summary(names)["score"]
+                progress(min(_played(sim) / total, 1.0), stage_name, score)
             if out.t > 4 * total + 600:  # a referee that never ends the match: stop anyway
                 break
     finally:
         if writer is not None:
             writer.close()
     wall = time.perf_counter() - start
-    summary = recorder.summary({BLUE: "smallsize", YELLOW: config.opponent})
+    summary = recorder.summary(names)
     summary["sim_seconds"] = round(sim.t, 1)
     summary["wall_seconds"] = round(wall, 1)
     summary["seed"] = config.seed

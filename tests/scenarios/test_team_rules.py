@@ -126,3 +126,27 @@ def test_our_ball_placement_succeeds():
         pytest.fail(f"ball placement failed: {failed.placement_failed}")
     assert ge_pb2.GameEvent.PLACEMENT_SUCCEEDED in kinds
     assert math.isfinite(m.out.truth.ball_pos[0])
+
+
+def test_their_free_kick_keeps_us_half_a_metre_from_the_ball():
+    m = Match(first_kickoff=BLUE)
+    m.until(lambda o: o.referee.command == Cmd.NORMAL_START, 15, "kickoff")
+    # We touched the ball last and it left over the touch line: their free kick.
+    m.sim.teleport_ball((-1.0, -3.05, 0.0215), (0.0, -0.3, 0.0))
+    m.sim.referee._last_touch = _Touch(BLUE, 2, m.out.t, (-1.0, -3.0), False)  # noqa: SLF001
+    out = m.until(lambda o: o.referee.command == Cmd.DIRECT_FREE_YELLOW, 20, "their free kick")
+    fouls = []
+    ball0 = out.truth.ball_pos[:2].copy()
+    for _ in range(60 * 4):
+        out = m.step()
+        fouls += [
+            e for e in out.events if e.type == ge_pb2.GameEvent.DEFENDER_TOO_CLOSE_TO_KICK_POINT
+        ]
+        if out.referee.command != Cmd.DIRECT_FREE_YELLOW:
+            break
+        if np.hypot(*(out.truth.ball_pos[:2] - ball0)) > 0.05:
+            break  # kicked: in play
+        rows = m.blue_rows()
+        gaps = np.hypot(*(out.truth.robot_pos[rows] - out.truth.ball_pos[:2]).T) - ROBOT_R
+        assert gaps.min() >= 0.5, f"a robot {gaps.min():.2f} m from the ball at their free kick"
+    assert not [f for f in fouls if f.defender_too_close_to_kick_point.by_team == BLUE]

@@ -1,7 +1,7 @@
 """Pass evaluation fields: one frame's evaluation for all supporters, Division A 11 v 11.
 
-    python bench/pass_fields.py [--frames N] [--naive-every K] [--seed S]
-    smallsize bench pass_fields
+    python bench/evaluation.py [--frames N] [--naive-every K] [--seed S]
+    smallsize bench evaluation
 
 - pass_field_ms_div_a (median; _p90): `SupportPlanner.plan` for 4 supporters, every pass kind
   (one-touch, receive-turn-shoot, the two chip variants, header) on the whole field at 10 cm
@@ -399,7 +399,7 @@ def _aim_solve_us() -> float | None:
 
 
 def main(argv: list[str]) -> dict[str, Any]:
-    ap = argparse.ArgumentParser(prog="bench pass_fields")
+    ap = argparse.ArgumentParser(prog="bench evaluation")
     ap.add_argument("--frames", type=int, default=200)
     ap.add_argument("--naive-every", type=int, default=10, help="naive loop on every K-th point")
     ap.add_argument("--seed", type=int, default=1)

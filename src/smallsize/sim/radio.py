@@ -5,6 +5,8 @@ Latency and loss may be one figure for every robot or one per robot slot.
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 # A robot that hears nothing for this long stops, as real firmware does.
@@ -28,9 +30,10 @@ class RadioLink:
         if (self.latency < 0).any() or ((self.loss_prob < 0) | (self.loss_prob > 1)).any():
             raise ValueError("radio latency must be >= 0 and loss probability within [0, 1]")
         self.rng = rng
-        self._due = np.zeros(0)
-        self._slots = np.zeros(0, np.int64)
-        self._commands = np.zeros((0, COMMAND_FIELDS))
+        # Batches in flight: (due time per row, slots, commands). With one latency for all
+        # robots the batches arrive in the order they were sent; per-robot latencies need a
+        # per-row check (see deliver).
+        self._flight: deque[tuple[np.ndarray, np.ndarray, np.ndarray]] = deque()
         self.current = np.zeros((n_slots, COMMAND_FIELDS))
         self._heard = np.full(n_slots, -np.inf)
         self.lost = 0
@@ -43,22 +46,28 @@ class RadioLink:
             kept = self.rng.random(len(slots)) >= self.loss_prob[slots]
             self.lost += int(len(slots) - kept.sum())
             slots, commands = slots[kept], commands[kept]
-        self._due = np.concatenate([self._due, t + self.latency[slots]])
-        self._slots = np.concatenate([self._slots, slots])
-        self._commands = np.concatenate([self._commands, commands])
+        if len(slots):
+            self._flight.append((t + self.latency[slots], slots, commands))
 
     def deliver(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(commands (n, COMMAND_FIELDS), fresh (n,) bool) in effect at t; stale rows are 0."""
-        if len(self._due):
-            due = self._due <= t + 1e-9
-            if due.any():
-                # Arrival order: a later command for the same robot overrides an earlier one.
-                order = np.flatnonzero(due)[np.argsort(self._due[due], kind="stable")]
-                self.current[self._slots[order]] = self._commands[order]
-                self._heard[self._slots[order]] = t
-                keep = ~due
-                self._due, self._slots = self._due[keep], self._slots[keep]
-                self._commands = self._commands[keep]
+        kept: deque = deque()
+        while self._flight:
+            due, slots, commands = self._flight.popleft()
+            arrived = due <= t + 1e-9
+            if arrived.all():
+                # In send order: a later command for the same robot overrides an earlier one.
+                self.current[slots] = commands
+                self._heard[slots] = t
+                continue
+            if arrived.any():
+                self.current[slots[arrived]] = commands[arrived]
+                self._heard[slots[arrived]] = t
+                keep = ~arrived
+                kept.append((due[keep], slots[keep], commands[keep]))
+            else:
+                kept.append((due, slots, commands))
+        self._flight = kept
         fresh = t - self._heard <= COMMAND_TIMEOUT
         out = np.where(fresh[:, None], self.current, 0.0)
         # A kick order acts in the frame its packet arrives, not for as long as it is remembered.

@@ -509,13 +509,17 @@ class AutoReferee:
 
     # ----- public ----------------------------------------------------------------------------
 
-    def update(self, truth: SimTruth) -> RefereeUpdate:
-        """Advance to this frame and return its referee message; never raises on odd input."""
+    def update(self, truth: SimTruth, trusted: bool = False) -> RefereeUpdate:
+        """Advance to this frame and return its referee message; never raises on odd input.
+
+        trusted: the truth comes straight from the Simulator (consistent, finite), so the
+        defensive clean-up of its arrays is skipped.
+        """
         self._new_events = []
         self._teleport = None
         counter = self._counter
         try:
-            self._update(truth)
+            self._update(truth, trusted)
         except Exception:  # a referee bug must not stop the simulation; it is logged and counted
             self.internal_errors += 1
             log.exception("auto-referee failed on frame %s", getattr(truth, "frame", "?"))
@@ -557,14 +561,15 @@ class AutoReferee:
 
     # ----- frame -----------------------------------------------------------------------------
 
-    def _update(self, truth: SimTruth) -> None:
+    def _update(self, truth: SimTruth, trusted: bool = False) -> None:
         t = float(truth.t) if _finite(truth.t) else (self._t or 0.0)
         if self._t is None:
             self._t = t
             self._command_t = t
         dt = max(t - self._t, 0.0)
         self._t = max(t, self._t)
-        truth = _sanitize(truth)
+        if not trusted:
+            truth = _sanitize(truth)
         present_teams = truth.robot_team[truth.robot_present]
         self._present_counts = {team: int(np.sum(present_teams == team)) for team in TEAMS}
         ball = np.asarray(truth.ball_pos, float).reshape(-1)

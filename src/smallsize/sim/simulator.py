@@ -235,7 +235,7 @@ class Simulator:
         truth = self._make_truth(touches, crashes, dribbling)
         ref_msg, events = None, []
         if self.referee is not None:
-            update = self.referee.update(truth)
+            update = self.referee.update(truth, trusted=True)
             ref_msg, events = update.message, list(update.new_events)
             if update.ball_teleport is not None:
                 self.teleport_ball((*update.ball_teleport, BALL_RADIUS))

@@ -11,6 +11,7 @@ commands of both go to the next frame.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -24,7 +25,7 @@ from smallsize.sim.opponents import OPPONENTS, make_opponent
 from smallsize.sim.referee import RefereeConfig
 from smallsize.sim.simulator import Simulator
 from smallsize.sim.truth import BLUE, YELLOW
-from smallsize.team import Team
+from smallsize.team import Team, TeamConfig
 
 DEBUG_EVERY = 6  # frames between debug annotations in the log (10 Hz)
 
@@ -83,11 +84,18 @@ def run_match(
     sim = Simulator(
         field, blue=n, yellow=n, seed=config.seed, realism=config.realism, referee=referee
     )
-    ours = Team(BLUE, field, seed=config.seed)
+    # The embedded simulator hands packets and commands over at frame boundaries, so its
+    # latencies are whole frames: tell the teams' latency compensation what they really are.
+    frame = sim.frame_dt
+    latency = TeamConfig(
+        vision_latency=math.ceil(sim.realism.vision_latency / frame - 1e-9) * frame,
+        radio_latency=max(math.ceil(sim.realism.radio_latency / frame - 1e-9), 1) * frame,
+    )
+    ours = Team(BLUE, field, config=latency, seed=config.seed)
     theirs = (
         make_opponent(config.opponent, YELLOW, field, seed=config.seed + 1)
         if scripted
-        else Team(YELLOW, field, seed=config.seed + 1)
+        else Team(YELLOW, field, config=latency, seed=config.seed + 1)
     )
     recorder = MatchRecorder(field.half_length, field.half_width, field.goal_width)
     names = {BLUE: "smallsize", YELLOW: config.opponent}

@@ -25,7 +25,7 @@ from smallsize.evaluation.opponent_roles import assign_opponent_roles
 from smallsize.evaluation.predicates import WorldPredicates
 from smallsize.geom import FieldGeometry
 from smallsize.navigation.game_rules import navigation_rules
-from smallsize.navigation.navigator import Navigator, NavTarget
+from smallsize.navigation.navigator import Navigator
 from smallsize.perception.perception import Perception
 from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
 from smallsize.skills.one_touch_aim import SHARED_KEY as ONE_TOUCH_KEY
@@ -35,6 +35,7 @@ from smallsize.strategy.game_states import game_state_name
 from smallsize.strategy.roles import RoleAssigner
 from smallsize.strategy.selection import CreditEvent, TacticStatus
 from smallsize.tactics import registry as tactic_registry
+from smallsize.tactics.actuation import actuate, nav_target
 from smallsize.tactics.base import Intent, Tactic, TacticContext
 from smallsize.tactics.signals import PassBoard
 from smallsize.world.command import RobotCommand
@@ -261,46 +262,13 @@ class Team:
         if game.phase is Phase.HALT:
             cmds = [RobotCommand(rid) for rid in intents]
             return cmds, {"halt": True}
-        targets = []
-        for rid, it in intents.items():
-            targets.append(
-                NavTarget(
-                    rid,
-                    it.pos,
-                    it.heading,
-                    avoid_ball=it.avoid_ball,
-                    max_speed=it.max_speed,
-                    is_goalie=rid == game.our_goalie,
-                    allow_own_defense_area=it.allow_own_defense_area,
-                    allow_their_defense_area=it.allow_their_defense_area,
-                allow_outside_field=it.allow_outside_field,
-                    priority=it.priority,
-                )
-            )
+        targets = [nav_target(rid, it, rid == game.our_goalie) for rid, it in intents.items()]
         try:
             out = self.navigator.step(world, targets, rules)
         except Exception:  # noqa: BLE001 - a planning failure must not stop the team
             log.exception("navigation failed; all robots stop this frame")
             return [RobotCommand(t.robot_id) for t in targets], {"error": "navigation failed"}
-        commands = []
-        for c in out.commands:
-            it = intents[c.robot_id]
-            # The rules forbid playing the ball in STOP; navigation keeps the distance and this
-            # keeps the kicker and dribbler off.
-            playing = not game.stopped
-            commands.append(
-                RobotCommand(
-                    c.robot_id,
-                    c.forward,
-                    c.left,
-                    c.angular,
-                    kick_speed=it.kick_speed if playing else 0.0,
-                    kick_angle_deg=it.kick_angle_deg,
-                    dribbler_rpm=it.dribbler_rpm
-                    if playing or game.is_(Phase.BALL_PLACEMENT, True)
-                    else 0.0,
-                )
-            )
+        commands = actuate(out.commands, intents, game)
         paths = {rid: np.round(p, 3).tolist() for rid, p in out.paths.items()}
         return commands, {"paths": paths, **out.debug}
 

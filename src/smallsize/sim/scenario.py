@@ -54,8 +54,9 @@ def always(
 # --- running tactics directly on the simulator's ground truth (tactic scenario tests) ---------
 
 
-def world_from_truth(truth, field, our_color: int, we_defend_positive_x: bool = False,
-                     ball_trajectory=None):
+def world_from_truth(
+    truth, field, our_color: int, we_defend_positive_x: bool = False, ball_trajectory=None
+):
     """A perfect WorldState from the simulator's exact state, team-normalized for our_color.
 
     For tactic and navigation tests only: matches run on perception, never on ground truth.
@@ -80,10 +81,20 @@ def world_from_truth(truth, field, our_color: int, we_defend_positive_x: bool = 
             )
         )
     scale = np.array([flip, flip, 1.0])
-    ball = BallState(pos=truth.ball_pos * scale, vel=truth.ball_vel * scale,
-                     chipped=bool(truth.ball_pos[2] > 0.03), last_seen=truth.t)
-    return WorldState(t=truth.t, field=field, ball=ball, ours=tuple(robots[True]),
-                      theirs=tuple(robots[False]), ball_trajectory=ball_trajectory)
+    ball = BallState(
+        pos=truth.ball_pos * scale,
+        vel=truth.ball_vel * scale,
+        chipped=bool(truth.ball_pos[2] > 0.03),
+        last_seen=truth.t,
+    )
+    return WorldState(
+        t=truth.t,
+        field=field,
+        ball=ball,
+        ours=tuple(robots[True]),
+        theirs=tuple(robots[False]),
+        ball_trajectory=ball_trajectory,
+    )
 
 
 class TacticRunner:
@@ -97,8 +108,17 @@ class TacticRunner:
     `game` returns for the frame (default: running play, no referee).
     """
 
-    def __init__(self, sim, our_color: int, tactics: dict, *, game=None,
-                 we_defend_positive_x: bool = False, other_commands=None, seed: int = 0):
+    def __init__(
+        self,
+        sim,
+        our_color: int,
+        tactics: dict,
+        *,
+        game=None,
+        we_defend_positive_x: bool = False,
+        other_commands=None,
+        seed: int = 0,
+    ):
         import numpy as np
 
         from smallsize.navigation.navigator import Navigator
@@ -121,17 +141,18 @@ class TacticRunner:
         return GameState(Phase.RUNNING, None, 2, 0, 1, True, None, None, None, None, None)
 
     def step(self):
-        from smallsize.navigation.navigator import NavTarget
         from smallsize.navigation.rules import NavigationRules
+        from smallsize.tactics.actuation import actuate, nav_target
         from smallsize.tactics.base import TacticContext
-        from smallsize.world.command import RobotCommand
 
-        world = world_from_truth(self.sim.truth(), self.sim.field, self.our_color,
-                                 self.we_defend_positive_x)
+        world = world_from_truth(
+            self.sim.truth(), self.sim.field, self.our_color, self.we_defend_positive_x
+        )
         self.world = world
         game = self._game_state()
-        ctx = TacticContext(world=world, game=game, t=world.t, shared=self.shared,
-                            goalie_id=game.our_goalie)
+        ctx = TacticContext(
+            world=world, game=game, t=world.t, shared=self.shared, goalie_id=game.our_goalie
+        )
         targets, extras = [], {}
         for rid, tactic in self.tactics.items():
             robot = world.our_robot(rid)
@@ -139,19 +160,10 @@ class TacticRunner:
                 continue
             intent = tactic.step(ctx, robot)
             self.intents[rid] = intent
-            targets.append(NavTarget(rid, intent.pos, intent.heading, intent.avoid_ball,
-                                     intent.max_speed, is_goalie=rid == game.our_goalie,
-                                     allow_own_defense_area=intent.allow_own_defense_area,
-                                     allow_their_defense_area=intent.allow_their_defense_area,
-                                     allow_outside_field=intent.allow_outside_field,
-                                     priority=intent.priority))
+            targets.append(nav_target(rid, intent, rid == game.our_goalie))
             extras[rid] = intent
         out = self.nav.step(world, targets, NavigationRules())
-        cmds = []
-        for c in out.commands:
-            it = extras[c.robot_id]
-            cmds.append(RobotCommand(c.robot_id, c.forward, c.left, c.angular, it.kick_speed,
-                                     it.kick_angle_deg, it.dribbler_rpm))
+        cmds = actuate(out.commands, extras, game)
         commands = dict(self.other_commands(self.frame))
         commands[self.our_color] = list(commands.get(self.our_color, [])) + cmds
         self.frame += 1

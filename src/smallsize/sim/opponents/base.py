@@ -20,11 +20,12 @@ import math
 import numpy as np
 
 from smallsize.navigation.game_rules import navigation_rules
-from smallsize.navigation.navigator import Navigator, NavTarget
+from smallsize.navigation.navigator import Navigator
 from smallsize.sim.scenario import world_from_truth
 from smallsize.strategy import parse_play
 from smallsize.strategy.play import TacticCall
 from smallsize.tactics import registry
+from smallsize.tactics.actuation import actuate, nav_target
 from smallsize.tactics.base import Intent, TacticContext
 from smallsize.world.command import RobotCommand
 from smallsize.world.game_state import GameStateTracker, Phase
@@ -37,8 +38,9 @@ OPPONENTS = ("naive", "wall")
 @functools.cache
 def _call(line: str) -> TacticCall:
     """A tactic line as a play file would write it, parsed and checked by the play language."""
-    play = parse_play(f"PLAY opponent\nAPPLICABLE normal_play\nROLE 1\n  {line}\n",
-                      file="<opponent>")
+    play = parse_play(
+        f"PLAY opponent\nAPPLICABLE normal_play\nROLE 1\n  {line}\n", file="<opponent>"
+    )
     return play.roles[0].tactics[0]
 
 
@@ -69,8 +71,9 @@ class ScriptedOpponent:
             positive = referee.blue_team_on_positive_half == (self.color == 2)
         world = world_from_truth(truth, self.field, self.color, bool(positive))
         game = self.tracker.update(referee, world.ball.pos, world.t)
-        ctx = TacticContext(world=world, game=game, t=world.t, shared=self.shared,
-                            goalie_id=game.our_goalie)
+        ctx = TacticContext(
+            world=world, game=game, t=world.t, shared=self.shared, goalie_id=game.our_goalie
+        )
         robots = sorted(world.ours, key=lambda r: r.robot_id)
         if not robots:
             return []
@@ -79,54 +82,55 @@ class ScriptedOpponent:
         ball = world.ball.pos[:2]
         intents: dict[int, Intent] = {}
         if goalie is not None:
-            intents[goalie.robot_id] = self._tactic(goalie.robot_id, "goalie",
-                                                    _call("goalie")).step(ctx, goalie)
+            intents[goalie.robot_id] = self._tactic(
+                goalie.robot_id, "goalie", _call("goalie")
+            ).step(ctx, goalie)
         attacker = self._choose_attacker(field_robots, ball)
         hl, hw = self.field.half_length, self.field.half_width
         our_restart = game.ours is True and game.phase in (
-            Phase.FREE_KICK, Phase.KICKOFF, Phase.PENALTY)
+            Phase.FREE_KICK,
+            Phase.KICKOFF,
+            Phase.PENALTY,
+        )
         for k, robot in enumerate(field_robots):
             rid = robot.robot_id
             if robot is attacker and (game.phase is Phase.RUNNING or our_restart):
                 tactic = self._tactic(rid, "shoot", _call("shoot"))
-            elif robot is attacker and game.phase in (Phase.KICKOFF_PREPARE,
-                                                      Phase.PENALTY_PREPARE) and game.ours:
+            elif (
+                robot is attacker
+                and game.phase in (Phase.KICKOFF_PREPARE, Phase.PENALTY_PREPARE)
+                and game.ours
+            ):
                 tactic = self._tactic(rid, "kick", _call("position_for_kick"))
             elif self.kind == "wall" and k < 3:
                 y = (k - 1) * 0.25
                 x = -(hl - self.field.penalty_area_depth - 0.3)
-                tactic = self._tactic(rid, f"wall{k}",
-                                      _call(f"defend_point {{{x:.2f} {y:.2f}}} 0 0.2"))
+                tactic = self._tactic(
+                    rid, f"wall{k}", _call(f"defend_point {{{x:.2f} {y:.2f}}} 0 0.2")
+                )
             else:
                 # Spread over our half, a little toward the ball's side.
                 row = k % 3
                 x = -hl * (0.25 + 0.2 * (k % 2))
                 y = (row - 1) * hw * 0.6 + 0.2 * np.sign(ball[1])
-                tactic = self._tactic(rid, f"spot{k}",
-                                      _call(f"position_for_start {{{x:.2f} {y:.2f}}}"))
+                tactic = self._tactic(
+                    rid, f"spot{k}", _call(f"position_for_start {{{x:.2f} {y:.2f}}}")
+                )
             intents[rid] = tactic.step(ctx, robot)
         kicker = attacker.robot_id if attacker is not None else None
         rules = navigation_rules(game, world, kicker)
         if game.phase is Phase.HALT:
             return [RobotCommand(rid) for rid in intents]
-        targets = [NavTarget(rid, it.pos, it.heading, it.avoid_ball, it.max_speed,
-                             is_goalie=goalie is not None and rid == goalie.robot_id,
-                             allow_own_defense_area=it.allow_own_defense_area,
-                             allow_their_defense_area=it.allow_their_defense_area,
-                allow_outside_field=it.allow_outside_field,
-                             priority=it.priority)
-                   for rid, it in intents.items()]
+        targets = [
+            nav_target(rid, it, goalie is not None and rid == goalie.robot_id)
+            for rid, it in intents.items()
+        ]
         try:
             out = self.nav.step(world, targets, rules)
         except Exception:  # noqa: BLE001 - a scripted opponent must not stop the match
             log.exception("opponent navigation failed; its robots stop this frame")
             return [RobotCommand(t.robot_id) for t in targets]
-        playing = not game.stopped
-        return [RobotCommand(c.robot_id, c.forward, c.left, c.angular,
-                             intents[c.robot_id].kick_speed if playing else 0.0,
-                             intents[c.robot_id].kick_angle_deg,
-                             intents[c.robot_id].dribbler_rpm if playing else 0.0)
-                for c in out.commands]
+        return actuate(out.commands, intents, game)
 
     def _choose_attacker(self, robots, ball):
         """The robot nearest the ball, kept unless another is clearly nearer (no flicker)."""

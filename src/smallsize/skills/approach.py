@@ -223,7 +223,9 @@ class Approach(Skill):
                 label=f"{label}: behind",
                 **common,
             )
-        speed = p.touch_speed if max_speed is None else min(p.touch_speed, max_speed)
+        # Gentle relative to the ball: a ball rolling away is caught up with, not followed.
+        touch = p.touch_speed + (max(float(ball.vel @ u), 0.0) if ball.known else 0.0)
+        speed = touch if max_speed is None else min(touch, max_speed)
         if self.state == S.TOUCH:
             return make_intent(
                 legal_touch,

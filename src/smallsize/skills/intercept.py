@@ -63,6 +63,8 @@ class InterceptParams:
     dt: float = 0.04  # s, sampling of the path
     # A robot this close to the path (m) steps onto it instead of running at the ball.
     sidestep: float = 0.8
+    # Go to the earliest reachable point instead (winning the ball beats staying in place).
+    earliest: bool = False
     arrive_tol: float = 0.05  # m, at the meeting point
     replan_tol: float = 0.15  # m, the meeting point moved this far: move again
     slow_ball: float = 0.6  # m/s, below this a ball near the robot is simply driven onto
@@ -140,7 +142,8 @@ def plan_intercept(
     # A robot near the path steps onto it: the feasible point closest to the robot, if it is
     # close; otherwise the earliest feasible point.
     i_near = int(np.argmin(np.where(ok, d, np.inf)))
-    i = i_near if d[i_near] < p.sidestep else int(np.flatnonzero(ok)[0])
+    i_first = int(np.flatnonzero(ok)[0])
+    i = i_near if d[i_near] < p.sidestep and not p.earliest else i_first
     return InterceptPlan(
         ball_point=xy[i].copy(),
         robot_point=robot_pts[i].copy(),
@@ -193,7 +196,8 @@ class Intercept(Skill):
         if self.state in (S.MOVE, S.WAIT):
             if self.controlled(robot, ball):
                 self.go(S.CONTROL, "ball on the face", t)
-            elif slow and near:
+            elif slow and near and not (plan is not None and self._coming(robot, ball)):
+                # A slow ball still rolling onto our face is received, not driven around.
                 self.go(S.SECURE, "slow ball nearby", t)
             elif plan is None and (slow or self._ball_past(robot, ball)):
                 self.go(S.MISSED, "no reachable point on the ball's path", t)

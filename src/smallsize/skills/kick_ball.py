@@ -84,7 +84,8 @@ class KickBallParams:
     strike_speed: float = 0.5  # m/s, driving onto the ball with the kicker armed
     kicked_speed: float = 1.0  # m/s the ball leaves with when the kick fired
     approach: ApproachParams = field(default_factory=ApproachParams)
-    intercept: InterceptParams = field(default_factory=InterceptParams)
+    # The ball is met as early as possible: whoever gets there first has it.
+    intercept: InterceptParams = field(default_factory=lambda: InterceptParams(earliest=True))
     aim: AimKickParams = field(default_factory=AimKickParams)
 
 
@@ -130,16 +131,20 @@ class KickBall(Skill):
         fwd, lat = face_coords(robot, ball.pos)
         return away > self.params.kicked_speed and fwd > TOUCH + 0.005 and abs(lat) < 0.1
 
-    def _lined_up(self, robot: RobotState, ball: BallView, req: KickRequest) -> bool:
+    def _lined_up(
+        self, robot: RobotState, ball: BallView, req: KickRequest, slack: float = 1.0
+    ) -> bool:
+        """Close behind the ball on the aim line; `slack` widens the tolerances (a strike
+        under way is not broken off for a small drift: each break-off touches the ball)."""
         p = self.params
         u = heading_vec(req.aim)
         rel = robot.pos - ball.pos
         along = float(rel @ u)
         across = abs(float(rel[0] * u[1] - rel[1] * u[0]))
         return (
-            -p.strike_distance <= along <= -(TOUCH - 0.02)
-            and across < p.line_tol * 2.5
-            and abs(normalize_angle(robot.heading - req.aim)) < p.heading_tol * 2.0
+            -p.strike_distance * slack <= along <= -(TOUCH - 0.02)
+            and across < p.line_tol * 2.5 * slack
+            and abs(normalize_angle(robot.heading - req.aim)) < p.heading_tol * 2.0 * slack
         )
 
     def _decide(
@@ -161,6 +166,11 @@ class KickBall(Skill):
                 self.go(S.GET, "restart: no dribbling", t)
             self.go(S.LINE_UP, "our restart: one touch only", t)
         elif not restart and self.state in (S.LINE_UP, S.STRIKE):
+            if ball.known and float(np.hypot(*(ball.pos - robot.pos))) < TOUCH + 0.04:
+                # Our touch put the ball in play (a weak kick or a push): that was the
+                # restart's one touch, so no second one now.
+                self._mark_kicked(t, ball, True)
+                return
             self.go(S.GET, "ball in play", t)
         if self.state == S.GET:
             if on_face(robot, ball.pos) and ball.speed < 1.0:
@@ -183,7 +193,7 @@ class KickBall(Skill):
         elif self.state == S.STRIKE:
             if self._ball_left(robot, ball):
                 self._mark_kicked(t, ball, restart)
-            elif not req.may_kick or not self._lined_up(robot, ball, req):
+            elif not req.may_kick or not self._lined_up(robot, ball, req, slack=2.0):
                 self.go(S.LINE_UP, "off the line", t)
 
     def _mark_kicked(self, t: float, ball: BallView, restart: bool) -> None:

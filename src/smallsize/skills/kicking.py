@@ -42,6 +42,11 @@ class KickParams:
     # Posts are shrunk by this much (m) beyond the ball radius, so an aim at the edge of the
     # free angle still goes in.
     post_margin: float = 0.03
+    # Opponents move while a shot is on its way: each one blocks a circle grown by how far it
+    # gets sideways before the ball passes it, reach_speed x (distance / shot_speed - reaction)
+    # (a goalie saved shots 0.25 m beside it from 1.4 m away in the simulator: ~1 m/s).
+    reach_speed: float = 0.8  # m/s
+    reaction: float = 0.05  # s before an opponent starts to move
 
 
 DEFAULT = KickParams()
@@ -98,15 +103,35 @@ def goal_target(
     a, b = goal_posts(f, False, params)
     p = np.asarray(from_xy, float)[:2]
     skip = {exclude_id, *extra_exclude}
-    pts = [r.pos for r in world.ours if r.robot_id not in skip and np.all(np.isfinite(r.pos))]
-    pts += [r.pos for r in world.theirs if np.all(np.isfinite(r.pos))]
-    obs = np.array(pts, float).reshape(-1, 2)
-    fa = free_angle(p, a, b, obs, ROBOT_RADIUS + BALL_RADIUS, facing=(-1.0, 0.0))
+    ours = [r.pos for r in world.ours if r.robot_id not in skip and np.all(np.isfinite(r.pos))]
+    theirs = [r.pos for r in world.theirs if np.all(np.isfinite(r.pos))]
+    obs = np.array(ours + theirs, float).reshape(-1, 2)
+    radius = np.full(len(obs), ROBOT_RADIUS + BALL_RADIUS)
+    if theirs:
+        d = np.hypot(*(obs[len(ours) :] - p).T)
+        reach = params.reach_speed * np.maximum(d / params.shot_speed - params.reaction, 0.0)
+        radius[len(ours) :] += reach
+    fa = free_angle(p, a, b, obs, radius, facing=(-1.0, 0.0))
     if not fa.width > 0.0:
         centre = 0.5 * (a + b)
         ang = math.atan2(centre[1] - p[1], centre[0] - p[0])
         return GoalTarget(ang, ang, centre)
     return GoalTarget(fa.lo, fa.hi, aim_point(p, fa.center, a, b))
+
+
+def in_field_speed(
+    f: FieldGeometry, from_xy, angle: float, max_speed: float, margin: float = 0.5
+) -> float:
+    """The flat kick speed (at most max_speed) whose ball stops `margin` m inside the field
+    boundary along `angle`, under the declared ball model."""
+    u = (math.cos(angle), math.sin(angle))
+    limits = [
+        (math.copysign(half, u[axis]) - float(from_xy[axis])) / u[axis]
+        for axis, half in ((0, f.half_length), (1, f.half_width))
+        if abs(u[axis]) > 1e-6
+    ]
+    room = max(min(limits, default=math.inf) - margin, 0.3)
+    return float(min(max_speed, flat_kick_for_arrival(room, 0.0, f.ball_model)))
 
 
 def lane_clearance(

@@ -2,9 +2,11 @@
 
 The direction is the best of a fan of upfield directions: as far upfield as possible, along a
 lane free of opponents, staying inside the field for a few metres, and approachable from behind
-by this robot without entering a defense area. A lane with an opponent close to the ball is
-chipped over it; otherwise the ball is kicked flat and hard. Clearing needs no fine aim: the kick
-goes as soon as the heading is inside the chosen direction's window.
+by this robot without entering a defense area. Near their goal the best clearance is a shot:
+with a usable free angle on the goal within `shot_range`, the ball is kicked into it. A lane
+with an opponent close to the ball is chipped over it; otherwise the ball is kicked flat, as
+hard as lets it stop inside the field (over a line, it is their free kick). Clearing needs no
+fine aim: the kick goes as soon as the heading is inside the chosen direction's window.
 
 Tactic states (`Clear.TRANSITIONS`):
 
@@ -26,7 +28,13 @@ from smallsize.skills.ball import TOUCH, heading_vec
 from smallsize.skills.base import MAX_CHIP, make_intent
 from smallsize.skills.chip import blockers_along
 from smallsize.skills.kick_ball import KickBall, KickBallParams, KickBallState, KickRequest
-from smallsize.skills.kicking import KickParams, kick_speed_for, lane_clearance
+from smallsize.skills.kicking import (
+    KickParams,
+    goal_target,
+    in_field_speed,
+    kick_speed_for,
+    lane_clearance,
+)
 from smallsize.skills.legal import point_is_legal
 from smallsize.skills.play_ball import BallTracker, playable
 from smallsize.skills.restart import double_touch_forbidden, keep_away, note_restart_kick
@@ -51,6 +59,9 @@ class ClearParams:
     flat_speed: float = 5.5  # m/s: far upfield, under the 6.5 m/s rule
     chip_angle_deg: float = 45.0  # over a robot close in front (peaks at about 0.25 m)
     fan_deg: tuple[float, ...] = (0, 15, -15, 30, -30, 45, -45, 60, -60, 75, -75)
+    # m: the cleared ball stops this far inside the field (out over the touch line or their
+    # goal line, an aimless kick, hands them a free kick)
+    stop_margin: float = 0.5
     lane_length: float = 2.5  # m of the lane that must be free of opponents
     lane_room: float = 0.35  # m, an opponent closer than this to the lane blocks it
     chip_reach: float = 0.7  # m, blockers closer than this along the lane are chipped over
@@ -58,6 +69,10 @@ class ClearParams:
     window_deg: float = 8.0  # the kick goes once aimed within this of the direction
     switch_gain: float = 1.2  # a new direction must score this much better
     rechoose: float = 0.1  # s between new choices of the direction (the fan costs ~2 ms)
+    # A ball this close to their goal (m) with a free angle of at least `shot_width` (rad) is
+    # shot at the goal: clearing it upfield from there would only give it away.
+    shot_range: float = 3.5
+    shot_width: float = math.radians(4.0)
     kick: KickParams = field(default_factory=KickParams)
     kick_ball: KickBallParams = field(default_factory=KickBallParams)
 
@@ -67,6 +82,8 @@ class ClearChoice:
     angle: float  # rad
     score: float
     chip: bool
+    # A shot at the goal: the free angle [lo, hi] (rad) to kick into, else None.
+    shot: tuple[float, float] | None = None
 
 
 class Clear(Tactic):
@@ -116,11 +133,28 @@ class Clear(Tactic):
         toward_goal = math.cos(angle - math.atan2(to_goal[1], to_goal[0])) > 0.9
         return ClearChoice(angle, 0.0 if toward_goal else upfield * openness * inside, chip)
 
+    def shot(self, ctx, robot: RobotState, ball_xy) -> ClearChoice | None:
+        """A shot at their goal when the ball is close enough and the goal open enough."""
+        p, f = self.params, ctx.field
+        if float(np.hypot(*(f.their_goal_center - ball_xy))) > p.shot_range:
+            return None
+        gt = goal_target(ctx.world, ball_xy, exclude_id=robot.robot_id, params=p.kick)
+        if gt.hi - gt.lo < p.shot_width:
+            return None
+        angle = 0.5 * (gt.lo + gt.hi)
+        if not point_is_legal(ctx, robot.robot_id, ball_xy - heading_vec(angle) * TOUCH):
+            return None
+        return ClearChoice(angle, math.inf, False, (gt.lo, gt.hi))
+
     def choose(self, ctx, robot: RobotState, ball_xy) -> ClearChoice:
         p = self.params
         if self.choice is not None and ctx.t - self._chosen_t < p.rechoose:
             return self.choice
         self._chosen_t = ctx.t
+        shot = self.shot(ctx, robot, ball_xy)
+        if shot is not None:
+            self.choice = shot
+            return shot
         best = max(
             (self.score(ctx, robot, ball_xy, math.radians(a)) for a in p.fan_deg),
             key=lambda c: c.score,
@@ -135,6 +169,10 @@ class Clear(Tactic):
             best = ClearChoice(math.atan2(away[1], away[0]), 0.0, False)
         self.choice = best
         return best
+
+    def flat_speed(self, ctx, ball_xy, angle: float) -> float:
+        p = self.params
+        return in_field_speed(ctx.field, ball_xy, angle, p.flat_speed, p.stop_margin)
 
     def step(self, ctx: TacticContext, robot: RobotState) -> Intent:
         p = self.params
@@ -152,7 +190,11 @@ class Clear(Tactic):
         if ball.known:
             choice = self.choose(ctx, robot, ball.pos)
             w = math.radians(p.window_deg)
-            if choice.chip:
+            if choice.shot is not None:
+                req = KickRequest(
+                    *choice.shot, kick_speed_for(p.kick.shot_speed, robot, p.kick), 0.0, "now"
+                )
+            elif choice.chip:
                 req = KickRequest(
                     choice.angle - w, choice.angle + w, MAX_CHIP, p.chip_angle_deg, "now"
                 )
@@ -160,12 +202,19 @@ class Clear(Tactic):
                 req = KickRequest(
                     choice.angle - w,
                     choice.angle + w,
-                    kick_speed_for(p.flat_speed, robot, p.kick),
+                    kick_speed_for(
+                        in_field_speed(
+                            ctx.field, ball.pos, choice.angle, p.flat_speed, p.stop_margin
+                        ),
+                        robot,
+                        p.kick,
+                    ),
                     0.0,
                     "now",
                 )
             self.debug["direction_deg"] = round(math.degrees(choice.angle), 1)
             self.debug["chip"] = choice.chip
+            self.debug["shot"] = choice.shot is not None
         else:
             req = KickRequest(0.0, 0.0, 0.0, may_kick=False)
         out = self.kicker.step(ctx, robot, ball, traj, req, reachable=ok, label="clear")

@@ -33,6 +33,7 @@ from enum import Enum
 
 import numpy as np
 
+from smallsize.skills.kicking import in_field_speed, kick_speed_for
 from smallsize.strategy.play import TacticCall
 from smallsize.tactics._geometry import (
     ball_trajectory,
@@ -90,6 +91,8 @@ class GoalieParams:
     aim_tolerance: float = 0.12  # rad: and facing the clearing direction this well
     kick_approach_speed: float = 1.0  # m/s while driving into the ball: keeps it on the kicker
     lost_ball_angle: float = 0.6  # rad off the heading: the ball is no longer in front
+    # A clearing direction that leaves over the touch line short of this x (m) is penalised.
+    clear_out_x: float = 0.0
     others_range: float = 4.0  # m: robots farther than this do not shape the clearing direction
 
 
@@ -265,6 +268,15 @@ class Goalie(Tactic):
         score = (
             np.minimum(clearance, 0.6) + 0.25 * (dirs @ away) - 0.1 * np.abs(angles) / (math.pi / 2)
         )
+        # A clearance that crosses the touch line in our half gives them a free kick there.
+        dy = np.abs(dirs[:, 1])
+        to_side = np.where(
+            dy > 1e-6,
+            (f.half_width - 0.1 - np.sign(dirs[:, 1]) * ball[1]) / np.maximum(dy, 1e-6),
+            np.inf,
+        )
+        out_x = ball[0] + to_side * dirs[:, 0]
+        score = score - np.where(out_x < prm.clear_out_x, 0.4, 0.0)
         score = np.where(ok, score, -math.inf)
         return dirs[int(np.argmax(score))]
 
@@ -343,7 +355,8 @@ class Goalie(Tactic):
                 avoid = True
             else:
                 p = ball + 0.05 * d  # through the ball: the kicker fires on contact
-                kick = prm.kick_speed
+                # Far upfield, but stopping inside the field (no free kick for them).
+                kick = kick_speed_for(in_field_speed(f, ball, heading, prm.kick_speed), robot)
                 max_speed = prm.kick_approach_speed
         else:
             p = self.cover_position(ctx)

@@ -18,10 +18,13 @@ Two comparisons, both reported:
 
 Then: a ball rolling freely (ball figures, rolling phase only), flat kicks by a robot
 (`kick_detect_frames`: frames with the kicked ball until the kick is reported, counting the first
-frame captured after the kick as 1), chips (`chip_touchdown_err_m`: first touchdown predicted from
-the data of the first 0.15 s of flight against the simulator's), and the update time per camera
-packet (`update_ms_per_packet`: `Perception.process`, one core; `world_ms_per_frame` is the
-per-frame `world()` call on top).
+frame captured after the kick as 1; `flat_kicks_called_chip`: ones taken for a chip at any time),
+chips (`chip_touchdown_err_m`: first touchdown predicted from the data of the first 0.15 s of
+flight against the simulator's, where the ball in free flight met the ground; our chips, whose
+orders perception knows; `their_chip_*`: the opponent's, from vision alone;
+`*_sigma_m`: the uncertainty the prediction reports), and the update time per camera packet
+(`update_ms_per_packet`: `Perception.process`, one core; `world_ms_per_frame` is the per-frame
+`world()` call on top).
 
 Targets: robot position error below the measurement noise, robot velocity <= 0.05 m/s, ball
 velocity <= 0.1 m/s, update <= 0.3 ms per camera packet.
@@ -294,10 +297,13 @@ def park_robots(sim: Simulator, keep: set[tuple[int, int]] = frozenset()) -> Non
 
 
 def idle(sim: Simulator, per: Timed, frames: int, cmds=None) -> None:
-    """Step with our robots told to stand (a robot keeps its last command, an armed kicker
+    """Step with every robot told to stand (a robot keeps its last command, an armed kicker
     included, for 0.1 s: overwrite it)."""
     if cmds is None:
-        cmds = {BLUE: [RobotCommand(s.robot_id) for s in sim.slots if s.team == BLUE]}
+        cmds = {
+            team: [RobotCommand(s.robot_id) for s in sim.slots if s.team == team]
+            for team in (BLUE, YELLOW)
+        }
     for _ in range(frames):
         per.record_commands(cmds, t_sent=sim.t)
         out = sim.step(cmds)
@@ -341,15 +347,15 @@ def rolling_phase(sim: Simulator, per: Timed) -> dict[str, Any]:
     }
 
 
-def place_visible(sim: Simulator, per: Timed, rid: int, pos, rng) -> float:
-    """Put robot `rid` at pos with the ball at its front, at a random heading whose ball a
+def place_visible(sim: Simulator, per: Timed, rid: int, pos, rng, team: int = BLUE) -> float:
+    """Put robot (team, rid) at pos with the ball at its front, at a random heading whose ball a
     camera sees (a camera behind the robot looks at it through the robot's body); settle."""
     heading = 0.0
+    stand = {team: [RobotCommand(s.robot_id) for s in sim.slots if s.team == team]}
     for _ in range(20):
         heading = rng.uniform(-math.pi, math.pi)
-        _place_for_kick(sim, rid, pos, heading)
+        _place_for_kick(sim, team, rid, pos, heading)
         seen = 0
-        stand = {BLUE: [RobotCommand(s.robot_id) for s in sim.slots if s.team == BLUE]}
         for _ in range(8):
             out = sim.step(stand)
             per.step(out.vision, now=out.t)
@@ -364,16 +370,16 @@ def place_visible(sim: Simulator, per: Timed, rid: int, pos, rng) -> float:
     return heading
 
 
-def _place_for_kick(sim: Simulator, rid: int, pos, heading: float) -> None:
-    park_robots(sim, keep={(BLUE, rid)})
-    sim.teleport_robot(BLUE, rid, pos, heading)
+def _place_for_kick(sim: Simulator, team: int, rid: int, pos, heading: float) -> None:
+    park_robots(sim, keep={(team, rid)})
+    sim.teleport_robot(team, rid, pos, heading)
     d = np.array([math.cos(heading), math.sin(heading)])
     ball = np.asarray(pos) + d * (0.08 + BALL_R + 0.002)
     sim.teleport_ball((*ball, BALL_R))
 
 
 def kick_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
-    frames_list, speed_err, dir_err, kicker_ok = [], [], [], []
+    frames_list, speed_err, dir_err, kicker_ok, called_chip = [], [], [], [], 0
     for k in range(n):
         rid = k % 11
         pos = (rng.uniform(-3, 3), rng.uniform(-2, 2))
@@ -383,6 +389,7 @@ def kick_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
         kick_cmd = {BLUE: [RobotCommand(rid, kick_speed=speed)]}
         first_after = None
         true_speed = None
+        detected_at = None
         for _ in range(60):
             cmd = kick_cmd if first_after is None else {}
             per.record_commands(cmd, t_sent=sim.t)
@@ -394,13 +401,18 @@ def kick_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
                     true_dir = math.atan2(out.truth.ball_vel[1], out.truth.ball_vel[0])
             per.step(out.vision, now=out.t)
             if first_after is not None and len(per.kicks) > n_kicks:
-                break
+                if detected_at is None:
+                    detected_at = out.t
+                    ev = per.kicks[-1]
+                # a flat kick must stay flat through its chip analysis
+                if per.kicks[-1].chip or out.t - detected_at > 0.45:
+                    break
         if first_after is None:
             continue
         if len(per.kicks) == n_kicks:
             frames_list.append(None)
             continue
-        ev = per.kicks[-1]
+        called_chip += any(e.chip for e in per.kicks[n_kicks:])
         frames_list.append(int(round((ev.t_detected - first_after) / sim.frame_dt)) + 1)
         speed_err.append(abs(ev.speed - true_speed))
         dir_err.append(abs((ev.direction - true_dir + math.pi) % (2 * math.pi) - math.pi))
@@ -413,21 +425,33 @@ def kick_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
         "kick_speed_err_mps": round(float(np.mean(speed_err)), 3) if speed_err else None,
         "kick_dir_err_rad": round(float(np.mean(dir_err)), 4) if dir_err else None,
         "kicker_identified": f"{sum(kicker_ok)}/{len(kicker_ok)}",
+        "flat_kicks_called_chip": f"{called_chip}/{len(frames_list)}",
     }
 
 
-def chip_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
-    errs, recognised, t_rec = [], 0, []
+def first_touchdown(prev_pos: np.ndarray, prev_vel: np.ndarray) -> np.ndarray:
+    """Where the ball, in free flight at the last frame before it landed, met the ground: a
+    frame sampling misses the landing, and the ball may be up again on its first hop."""
+    a, b, c = 0.5 * 9.81, -prev_vel[2], BALL_R - prev_pos[2]
+    t = (-b + math.sqrt(max(b * b - 4.0 * a * c, 0.0))) / (2.0 * a)
+    return prev_pos[:2] + prev_vel[:2] * t
+
+
+def chip_phase(sim: Simulator, per: Timed, n: int, rng, team: int = BLUE) -> dict[str, Any]:
+    """n chips by `team`: ours (BLUE) with our orders known to perception, or theirs (vision
+    only). The touchdown predicted at the first frame 0.15 s after the kick, against the
+    simulator's."""
+    errs, sigmas, recognised, t_rec = [], [], 0, []
     for k in range(n):
         rid = (k + 3) % 11
         pos = (rng.uniform(-3.5, 3.5), rng.uniform(-2.5, 2.5))
         speed = rng.uniform(2.0, 3.0)
         angle = rng.uniform(30.0, 60.0)
-        place_visible(sim, per, rid, pos, rng)
+        place_visible(sim, per, rid, pos, rng, team)
         n_kicks = len(per.kicks)
-        cmd = {BLUE: [RobotCommand(rid, kick_speed=speed, kick_angle_deg=angle)]}
+        cmd = {team: [RobotCommand(rid, kick_speed=speed, kick_angle_deg=angle)]}
         t_kick = None
-        airborne = False
+        prev = None
         touchdown = None
         predicted = None
         for _ in range(90):
@@ -438,12 +462,12 @@ def chip_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
             for touch in tr.touches:
                 if touch.kind is TouchKind.CHIP and t_kick is None:
                     t_kick = touch.t
-            if t_kick is not None:
-                z = tr.ball_pos[2]
-                if z > BALL_R + 0.01:
-                    airborne = True
-                elif airborne and touchdown is None:
-                    touchdown = tr.ball_pos[:2].copy()
+            if t_kick is not None and touchdown is None:
+                # landed (or bounced) since the last frame in flight
+                if prev is not None and (tr.ball_vel[2] > prev[1][2] or tr.ball_pos[2] <= BALL_R):
+                    touchdown = first_touchdown(*prev)
+                flying = tr.ball_pos[2] > BALL_R + 1e-4
+                prev = (tr.ball_pos.copy(), tr.ball_vel.copy()) if flying else None
             per.step(out.vision, now=out.t)
             # the estimate made from the data of the first 0.15 s of flight
             if (
@@ -456,6 +480,8 @@ def chip_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
                 if ev.chip and ev.touchdown is not None:
                     predicted = ev.touchdown[1]
                     t_rec.append(ev.t_chip_detected - t_kick)
+                    sd = getattr(ev, "touchdown_sigma", None)
+                    sigmas.append(math.nan if sd is None else sd)
                 else:
                     predicted = False
             if touchdown is not None and predicted is not None:
@@ -466,16 +492,26 @@ def chip_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
             recognised += 1
             errs.append(float(np.hypot(*(predicted - touchdown))))
     e = np.asarray(errs)
+    sd = np.asarray(sigmas)
+    pre = "" if team == BLUE else "their_"
     return {
         # median over the chips recognised within 0.15 s; the spread follows the geometry
         # (one camera nearly above the ball, or the ball flying straight at it, sees little
         # of its height in 0.15 s)
-        "chip_touchdown_err_m": round(float(np.median(e)), 4) if errs else None,
-        "chip_touchdown_err_mean_m": round(float(np.mean(e)), 4) if errs else None,
-        "chip_touchdown_err_max_m": round(float(np.max(e)), 4) if errs else None,
-        "chips_within_0.15_m": f"{int((e < 0.15).sum())}/{n}" if errs else f"0/{n}",
-        "chips_recognised": f"{recognised}/{n}",
-        "chip_recognised_after_s": round(float(np.mean(t_rec)), 3) if t_rec else None,
+        f"{pre}chip_touchdown_err_m": round(float(np.median(e)), 4) if errs else None,
+        f"{pre}chip_touchdown_err_mean_m": round(float(np.mean(e)), 4) if errs else None,
+        f"{pre}chip_touchdown_err_max_m": round(float(np.max(e)), 4) if errs else None,
+        f"{pre}chips_within_0.15_m": f"{int((e < 0.15).sum())}/{n}" if errs else f"0/{n}",
+        f"{pre}chips_recognised": f"{recognised}/{n}",
+        f"{pre}chip_recognised_after_s": round(float(np.mean(t_rec)), 3) if t_rec else None,
+        # the uncertainty the prediction reports (1 sigma, worst direction), and how often
+        # the error stays within twice it
+        f"{pre}chip_touchdown_sigma_m": (
+            round(float(np.nanmedian(sd)), 4) if np.isfinite(sd).any() else None
+        ),
+        f"{pre}chip_err_within_2_sigma": (
+            f"{int((e <= 2.0 * sd).sum())}/{len(e)}" if np.isfinite(sd).any() else None
+        ),
     }
 
 
@@ -528,7 +564,8 @@ def main(argv: list[str]) -> dict[str, Any]:
         result.update(tracking_phase(sim, per, args.seconds, rng))
         result.update(rolling_phase(sim, per))
         result.update(kick_phase(sim, per, args.kicks, rng))
-        result.update(chip_phase(sim, per, args.kicks, rng))
+        result.update(chip_phase(sim, per, args.kicks, rng, BLUE))
+        result.update(chip_phase(sim, per, args.kicks, rng, YELLOW))
         if prof:
             prof.disable()
     result["update_ms_per_packet"] = round(per.process_s / max(per.process_n, 1) * 1000, 4)

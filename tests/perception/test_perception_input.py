@@ -262,6 +262,35 @@ def test_observed_latency_needs_receive_times_on_the_vision_clock():
     assert unix.observed_latency is None
 
 
+def test_an_observed_latency_predicts_the_world_when_asked_to():
+    per = Perception(BLUE, vision_latency=0.03, latency_source="observed")
+    assert per.vision_latency == 0.03  # nothing observed yet: the configured figure
+    rng = np.random.default_rng(0)
+    for k in range(200):
+        t = k * FRAME
+        pkt = packet(0, t, blue=[(1, 1.0, 1.0)])
+        pkt.detection.t_sent = t + 0.01
+        # mostly 40 ms, now and then a packet held up by the scheduler: the median holds
+        late = 0.3 if k % 25 == 0 else 0.0
+        per.process(pkt, recv_time=t + 0.04 + rng.uniform(0.0, 0.002) + late)
+    assert per.observed_latency == pytest.approx(0.041, abs=0.002)
+    assert per.processing_latency == pytest.approx(0.01, abs=1e-6)
+    assert per.vision_latency == per.observed_latency
+    assert per.world().t == pytest.approx(per.t_capture + per.vision_latency + 0.01)
+    # receive times on another clock: the vision system's own send delay plus the network's
+    other = Perception(BLUE, latency_source="observed")
+    for k in range(20):
+        pkt = packet(0, k * FRAME, blue=[(1, 1.0, 1.0)])
+        pkt.detection.t_sent = k * FRAME + 0.01
+        other.process(pkt, recv_time=1.7e9 + k * FRAME)
+    assert other.observed_latency is None
+    assert other.vision_latency == pytest.approx(0.01 + other.config.network_latency)
+    # the configured figure unless told otherwise
+    assert Perception(BLUE, vision_latency=0.03).vision_latency == 0.03
+    with pytest.raises(ValueError, match="latency_source"):
+        Perception(BLUE, latency_source="guess")
+
+
 def test_parameters_can_be_overridden_by_name():
     cfg = PerceptionConfig.from_dict(
         {"vision_latency": 0.03, "robot": {"gate_min": 0.2}, "input": {"sources": [2]}}

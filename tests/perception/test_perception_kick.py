@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from smallsize.geom.field import BallModel
-from smallsize.perception.kick import KickEvent, fit_chip, fit_flat, project
+from smallsize.perception.kick import ChipPrior, KickEvent, fit_chip, fit_flat, project
 from smallsize.perception.trajectory import GRAVITY, BallTrajectory
 
 R = 0.0215
@@ -24,9 +24,9 @@ def test_a_chip_is_recovered_from_the_ground_projections_of_two_cameras():
     tau = np.repeat(np.arange(1, 8) / 60.0, 2)
     cam = np.array([CAMS[i % 2] for i in range(len(tau))])
     g = np.array([project(c, flight(p0, v, t), R) for c, t in zip(cam, tau, strict=True)])
-    params, chi = fit_chip(tau, g, cam, np.full(len(tau), np.nan), p0, 0.02, 0.0014, R)
-    assert np.allclose(params, [*p0, *v], atol=1e-6)
-    assert chi < 1e-6
+    fit = fit_chip(tau, g, cam, np.full(len(tau), np.nan), p0, 0.02, 0.0014, R)
+    assert np.allclose(fit.params, [*p0, *v], atol=1e-6)
+    assert fit.chi2 < 1e-6
     # the image of a ball in the air is not where the ball is
     assert np.linalg.norm(g[-1] - flight(p0, v, tau[-1])[:2]) > 0.05
 
@@ -36,8 +36,36 @@ def test_a_source_that_reports_height_gives_the_chip_directly():
     tau = np.arange(1, 6) / 60.0
     pts = np.array([flight(p0, v, t) for t in tau])
     cam = np.tile(CAMS[0], (len(tau), 1))
-    params, _ = fit_chip(tau, pts[:, :2], cam, pts[:, 2], p0, 0.02, 0.0014, R)
-    assert np.allclose(params, [*p0, *v], atol=1e-6)
+    fit = fit_chip(tau, pts[:, :2], cam, pts[:, 2], p0, 0.02, 0.0014, R)
+    assert np.allclose(fit.params, [*p0, *v], atol=1e-6)
+
+
+def test_a_chip_straight_at_a_far_camera_needs_the_kick_order():
+    # One camera 2.5 m away, the ball flying straight at it: a faster, higher flight has nearly
+    # the same image for 0.15 s as a slower, lower one, and vision alone picks the wrong one.
+    # With the kicker's order (speed, elevation) the fit is sure, and right.
+    rng = np.random.default_rng(3)
+    cam0 = np.array([-3.0, 2.25, 4.0])
+    p0 = np.array([-0.6, 1.5])
+    heading = (cam0[:2] - p0) / np.linalg.norm(cam0[:2] - p0)
+    speed, angle = 2.4, math.radians(48.0)
+    v = np.array([*(speed * math.cos(angle) * heading), speed * math.sin(angle)])
+    tau = np.arange(1, 10) / 60.0
+    cam = np.tile(cam0, (len(tau), 1))
+    g = np.array([project(cam0, flight(p0, v, t), R) for t in tau])
+    g += rng.normal(0.0, 0.0014, g.shape)
+    nan = np.full(len(tau), np.nan)
+    true_down = p0 + v[:2] * 2.0 * v[2] / GRAVITY
+    vague = ChipPrior(heading, 0.15, (0.0, 0.0), 0.785, 0.26)
+    ordered = ChipPrior(heading, 0.15, (0.0, 0.0), angle, 0.05, speed, 0.1 * speed)
+    errs, sds = [], []
+    for prior in (vague, ordered):
+        fit = fit_chip(tau, g, cam, nan, p0, 0.005, 0.0014, R, prior)
+        _, down, cov = fit.touchdown()
+        errs.append(float(np.linalg.norm(down - true_down)))
+        sds.append(math.sqrt(float(np.linalg.eigvalsh(cov)[-1])))
+    assert errs[0] > 0.3
+    assert errs[1] < 0.1 and sds[1] < 0.1 and errs[1] < 3.0 * sds[1]
 
 
 def test_a_flat_kick_fit_follows_the_two_phase_model():

@@ -144,47 +144,113 @@ def test_a_flat_kick_is_detected_within_three_frames_with_its_kicker():
         assert np.allclose(w.kick.vel[:2], -kick.vel[:2])
 
 
-@pytest.mark.parametrize(
-    "pos, heading, speed, angle",
-    [((1.2, 1.0), -0.6, 3.0, 45.0), ((-1.5, -0.8), 2.6, 2.5, 50.0)],
-)
-def test_a_chip_is_recognised_and_its_touchdown_predicted_from_150_ms_of_flight(
-    pos, heading, speed, angle
-):
-    sim, per = make(blue=1, yellow=1, seed=1)
-    sim.teleport_robot(YELLOW, 0, (-5.0, -4.0), 0.0)
-    put_ball_at_front(sim, 0, pos, heading)
+def first_touchdown(prev_pos, prev_vel):
+    """Where a ball in free flight at the last frame before it landed met the ground (frames
+    miss the landing, and on the next one the ball may be up on its first hop)."""
+    a, b, c = 0.5 * 9.81, -prev_vel[2], R - prev_pos[2]
+    t = (-b + math.sqrt(max(b * b - 4.0 * a * c, 0.0))) / (2.0 * a)
+    return prev_pos[:2] + prev_vel[:2] * t
+
+
+def chip_and_predict(sim, per, team, pos, heading, speed, angle):
+    """Chip from (team, robot 0) and return (the kick event at the first frame 0.15 s after
+    the kick, the true touchdown, the cameras that saw the ball in those 0.15 s, |z| errors
+    of the world's ball while it flies)."""
+    other = YELLOW if team == BLUE else BLUE
+    sim.teleport_robot(other, 0, (-5.0, -4.0), 0.0)
+    d = np.array([math.cos(heading), math.sin(heading)])
+    sim.teleport_robot(team, 0, pos, heading)
+    sim.teleport_ball((*(np.asarray(pos) + d * (0.08 + R + 0.002)), R))
     for _ in range(25):
         step(sim, per)
-    cmd = {BLUE: [RobotCommand(0, kick_speed=speed, kick_angle_deg=angle)]}
-    t_kick = touchdown = predicted = None
-    airborne = False
-    z_err = []
+    cmd = {team: [RobotCommand(0, kick_speed=speed, kick_angle_deg=angle)]}
+    t_kick = touchdown = kick = prev = None
+    cams, z_err = set(), []
     for _ in range(80):
         out = step(sim, per, cmd if t_kick is None else {})
         tr = out.truth
         if t_kick is None and any(t.kind is TouchKind.CHIP for t in tr.touches):
             t_kick = tr.touches[0].t
-        if t_kick is not None:
-            if tr.ball_pos[2] > R + 0.01:
-                airborne = True
-            elif airborne and touchdown is None:
-                touchdown = tr.ball_pos[:2].copy()
-        if predicted is None and t_kick is not None and per.t_capture >= t_kick + 0.15 - 1e-6:
+        if t_kick is None:
+            continue
+        for p in out.vision:
+            det = p.detection
+            if p.HasField("detection") and len(det.balls) and det.t_capture <= t_kick + 0.15:
+                cams.add(det.camera_id)
+        if touchdown is None:
+            if prev is not None and (tr.ball_vel[2] > prev[1][2] or tr.ball_pos[2] <= R):
+                touchdown = first_touchdown(*prev)
+            flying = tr.ball_pos[2] > R + 1e-4
+            prev = (tr.ball_pos.copy(), tr.ball_vel.copy()) if flying else None
+        if kick is None and per.t_capture >= t_kick + 0.15 - 1e-6:
+            assert per.kicks, "no kick detected within 0.15 s"
             kick = per.kicks[-1]
-            assert kick.chip and kick.robot == (BLUE, 0)
-            predicted = kick.touchdown[1].copy()
-            # the flight in the world state: in the air, chipped, at the right height
-            w = per.world_at_capture()
-            assert w.ball.chipped and w.ball.pos[2] > 0.1
-            assert w.ball_trajectory.chipped
-        if predicted is not None and airborne and touchdown is None:
+            if kick.chip:
+                # the flight in the world state: in the air, chipped
+                w = per.world_at_capture()
+                assert w.ball.chipped and w.ball.pos[2] > 0.1
+                assert w.ball_trajectory.chipped
+        if kick is not None and kick.chip and touchdown is None and prev is not None:
             w = per.world(out.t, lookahead=0.0)
             z_err.append(abs(w.ball.pos[2] - tr.ball_pos[2]))
-    assert touchdown is not None and predicted is not None
-    assert np.linalg.norm(predicted - touchdown) < 0.15
-    # its height while it flies (one camera: the fit firms up as the flight goes on)
+        if kick is not None and touchdown is not None:
+            break
+    assert t_kick is not None and touchdown is not None and kick is not None
+    return kick, touchdown, cams, z_err
+
+
+# Our chips (perception knows the order: speed and elevation): anywhere on the field, seen by
+# several cameras, by one camera nearly above the ball, or flying straight at a far camera
+# (its image hardly moves at first and no new ball track starts).
+OUR_CHIPS = {
+    "four cameras": (2, (0.3, 0.2), -0.6, 3.0, 45.0, 4),
+    "one camera, across": (2, (1.2, 1.0), -0.6, 3.0, 45.0, 1),
+    "one camera, sideways": (1, (-1.5, -0.8), 2.6, 2.5, 50.0, 1),
+    "below camera 2": (3, (-3.05, -2.2), 0.3, 2.1, 52.0, 1),
+    "below camera 1": (4, (2.8, -2.4), 2.9, 2.7, 38.0, 1),
+    "below camera 0": (5, (3.1, 2.15), -0.45, 2.7, 50.0, 1),
+    "below camera 3, steep": (6, (-2.9, 2.3), -1.2, 2.4, 60.0, 1),
+    "at a far camera": (7, (0.86, 1.38), 0.18, 2.6, 57.0, 1),
+}
+
+
+@pytest.mark.parametrize(
+    "seed, pos, heading, speed, angle, n_cams", OUR_CHIPS.values(), ids=OUR_CHIPS
+)
+def test_our_chip_is_recognised_and_its_touchdown_predicted_from_150_ms_of_flight(
+    seed, pos, heading, speed, angle, n_cams
+):
+    sim, per = make(blue=1, yellow=1, seed=seed)
+    kick, touchdown, cams, z_err = chip_and_predict(sim, per, BLUE, pos, heading, speed, angle)
+    assert len(cams) == n_cams  # the geometry this case is about
+    assert kick.chip and kick.robot == (BLUE, 0)
+    err = float(np.linalg.norm(kick.touchdown[1] - touchdown))
+    assert err < 0.15
+    # the uncertainty it reports is honest, and within the 0.15 m it is held to
+    assert err < 3.0 * kick.touchdown_sigma + 0.01 and kick.touchdown_sigma < 0.15
+    # its height while it flies
     assert np.mean(z_err) < 0.05 and max(z_err) < 0.1
+
+
+def test_their_chip_is_predicted_from_vision_alone():
+    # seen by two cameras: the flight's height is in the data
+    sim, per = make(blue=1, yellow=1, seed=8)
+    kick, touchdown, cams, _ = chip_and_predict(sim, per, YELLOW, (0.4, 0.3), 1.2, 2.6, 48.0)
+    assert len(cams) >= 2 and kick.chip and kick.robot == (YELLOW, 0)
+    err = float(np.linalg.norm(kick.touchdown[1] - touchdown))
+    assert err < 0.15
+    assert err < 3.0 * kick.touchdown_sigma + 0.01
+
+
+def test_their_chip_below_one_camera_reports_its_larger_uncertainty():
+    # One camera nearly above the ball sees little of its height in 0.15 s and nothing tells
+    # the kick's speed and elevation: the prediction says how unsure it is.
+    sim, per = make(blue=1, yellow=1, seed=9)
+    kick, touchdown, cams, _ = chip_and_predict(sim, per, YELLOW, (2.8, -2.4), 2.9, 2.7, 38.0)
+    assert len(cams) == 1 and kick.chip
+    err = float(np.linalg.norm(kick.touchdown[1] - touchdown))
+    assert err < 3.0 * kick.touchdown_sigma + 0.01
+    assert kick.touchdown_sigma > 0.05
 
 
 def test_a_rolling_ball_is_tracked_with_its_velocity():

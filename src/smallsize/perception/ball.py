@@ -30,11 +30,14 @@ import numpy as np
 from smallsize.geom.field import BallModel, FieldGeometry
 from smallsize.perception.config import BallFilterConfig, KickConfig
 from smallsize.perception.detections import CameraFrame
-from smallsize.perception.kick import KickAnalyzer, KickEvent
+from smallsize.perception.kick import ChipPrior, KickAnalyzer, KickEvent
 from smallsize.perception.robots import RobotBank
 from smallsize.perception.trajectory import BallTrajectory
 
 DRIBBLER_OFFSET = 0.09  # m, robot centre to the dribbler's contact point (rules: max radius)
+# A measurement this far from its track's prediction (chi^2, 2 dof; 3 sigma) is a surprise: a
+# few in a row mean the ball no longer follows the track's model (a kick it took unnoticed).
+SURPRISE_CHI2 = 11.8
 
 
 def roll(
@@ -95,6 +98,7 @@ class BallTrack:
         "v_switch",
         "z",
         "history",
+        "surprise",
     )
 
     def __init__(self, uid: int, x: float, y: float, t: float, r2: float) -> None:
@@ -110,6 +114,7 @@ class BallTrack:
         self.z = math.nan  # height when a source reports it
         # raw measurements (t, x, y, camera position, z), for the kick analysis
         self.history: deque[tuple] = deque(maxlen=24)
+        self.surprise = 0  # frames in a row whose measurement fell far from the prediction
 
     def predicted(self, t: float, model: BallModel) -> tuple[float, float, float, float]:
         dt = t - self.t
@@ -145,6 +150,9 @@ class BallTrack:
         ix = zx - (self.x + self.vx * back)
         iy = zy - (self.y + self.vy * back)
         s = self.pp + r2
+        far = (ix * ix + iy * iy) / s > SURPRISE_CHI2
+        if t > self.last_seen + 1e-4:
+            self.surprise = self.surprise + 1 if far else 0
         kp, kv = self.pp / s, self.pv / s
         self.x += kp * ix
         self.y += kp * iy
@@ -196,15 +204,40 @@ class BallTracker:
         self.kicks: deque[KickEvent] = deque(maxlen=32)
         self.last_kick: KickEvent | None = None
         self.hops_until = -math.inf  # the ball is in a chip's hops until then
+        # the last velocity jump that was not (yet) called a kick: (new primary, t_before,
+        # origin, old velocity x, y, the measurements since)
+        self._jump: tuple | None = None
         self._hop_traj: BallTrajectory | None = None
         self._uid = 0
         self._r2 = cfg.pos_sigma**2
         self._visibility = 0.0
         self._last_cycle_t = -math.inf
         self.frame_times: deque[float] = deque(maxlen=8)  # recent capture times
+        # our robots' recent kick orders: row -> (first and last time it took effect, speed
+        # m/s, elevation rad)
+        self.kick_orders: dict[int, deque[tuple[float, float, float, float]]] = {}
 
     def reset(self) -> None:
         self.__init__(self.cfg, self.kick_cfg)
+
+    def note_kick_order(self, row: int, t: float, speed: float, angle: float) -> None:
+        """Our robot `row` was told to kick at `speed` (m/s) and elevation `angle` (rad; 0 is
+        flat) from t on (vision clock): the chip fit's prior when it kicks."""
+        if not speed > 0.0:
+            return
+        orders = self.kick_orders.setdefault(row, deque(maxlen=8))
+        if orders and orders[-1][2:] == (speed, angle) and t - orders[-1][1] < 0.2:
+            orders[-1] = (orders[-1][0], t, speed, angle)  # repeated until the kick
+        else:
+            orders.append((t, t, speed, angle))
+
+    def _kick_order(self, row: int, t: float) -> tuple[float, float] | None:
+        """(speed, angle) of the order that explains a kick by `row` at t, if any."""
+        kc = self.kick_cfg
+        for first, last, speed, angle in reversed(self.kick_orders.get(row, ())):
+            if first - kc.order_slack <= t <= last + kc.order_window:
+                return speed, angle
+        return None
 
     # ----- measurement update -----------------------------------------------------------------
 
@@ -306,6 +339,16 @@ class BallTracker:
         for tr in new_second_hits:
             if tr is not self.primary and tr in self.tracks:
                 self._check_kick(tr, robots, field, counters)
+        p = self.primary
+        if (
+            p is not None
+            and p.surprise >= 2
+            and p.last_seen == t
+            and not in_flight
+            and self.attach is None
+            and (self.analyzer is None or not self.analyzer.active)
+        ):
+            self._check_creep(robots, field, counters)
         if self.primary is not None and self.primary.last_seen == t and not in_flight:
             self._update_carrier(robots, t)
 
@@ -378,9 +421,16 @@ class BallTracker:
             ox, oy, ovx, ovy = p.predicted(p.last_seen, field.ball_model)
         # The first frames of a kick may still have fallen in the primary's gate (a slow chip
         # toward a camera hardly moves in its image at first): find where it left its path.
-        t_before, origin, extra = self._departure(p, t1)
+        t_before, origin, extra, _ = self._departure(p, t1)
         if origin is not None and self.attach is None:
             ox, oy = origin
+        jump = self._jump
+        if jump is not None and jump[0] is p and t1 - jump[1] <= kc.max_absorbed + 0.05:
+            # p is itself the kicked ball, taken on a moment ago when its image still moved
+            # too slowly to call a kick (a chip toward a camera): it left from where the ball
+            # was before that
+            t_before, (ox, oy), ovx, ovy = jump[1], jump[2], jump[3], jump[4]
+            extra = [*jump[5], *p.history]
         if self.attach is None:
             # near where the primary was expected, or within a kick's reach of where it left
             ex, ey, _, _ = p.predicted(t1, field.ball_model)
@@ -393,6 +443,7 @@ class BallTracker:
         if split:
             ovx = ovy = 0.0
             extra += [h for h in p.history if h[0] >= t1 - 1e-6]
+        self._jump = (tr, t_before, (ox, oy), ovx, ovy, tuple(extra))
         # Other new tracks that left the same place at the same time are the same ball seen by
         # other cameras (each projects a ball in the air elsewhere): one ball, merged.
         siblings = [
@@ -440,14 +491,16 @@ class BallTracker:
             return
 
     def _departure(self, p: BallTrack, t1: float):
-        """(t_before, origin, absorbed): the last measurement of the old ball on its path
-        (constant velocity fitted to its older measurements), where it was, and the
-        measurements after it that the old track took although the ball had left."""
+        """(t_before, origin, absorbed, old velocity): the last measurement of the old ball on
+        its path (constant velocity fitted to its older measurements), where it was, the
+        measurements after it that the old track took although the ball had left, and the
+        velocity on that path."""
         hist = [h for h in p.history if h[0] < t1 - 1e-6]
         if len(hist) < 3:
-            return p.last_seen, None, []
+            return p.last_seen, None, [], np.zeros(2)
         newest = hist[-1][0]
-        old = [h for h in hist if h[0] <= newest - 0.08] or hist[:2]
+        # its path: constant velocity over the recent past (not a stale sighting before a gap)
+        old = [h for h in hist if newest - 0.3 <= h[0] <= newest - 0.08] or hist[-3:-1]
         tt = np.array([h[0] for h in old])
         xy = np.array([(h[1], h[2]) for h in old])
         if len(old) >= 3 and np.ptp(tt) > 1e-3:
@@ -466,11 +519,64 @@ class BallTracker:
                 cut = i
             else:
                 break
+        # the old track takes a frame or two of a kicked ball, not more: a longer run off its
+        # path is its own model failing (a ball that was still settling), not the kick
+        while cut < len(hist) and hist[cut][0] < t1 - self.kick_cfg.max_absorbed:
+            cut += 1
         if cut == len(hist):
-            return p.last_seen, None, []
+            return p.last_seen, None, [], v0
         t_before = hist[cut - 1][0] if cut > 0 else hist[0][0] - 1.0 / 60.0
         origin = tuple(p0 + v0 * (t_before - t_ref))
-        return t_before, origin, list(hist[cut:])
+        return t_before, origin, list(hist[cut:]), v0
+
+    def _check_creep(self, robots: RobotBank, field: FieldGeometry, counters) -> None:
+        """The primary itself followed a kicked ball (a chip toward a camera: its image creeps
+        away, inside the gate, and no new track starts): a kick when its last frames left the
+        old path out of a robot's dribbler."""
+        kc = self.kick_cfg
+        p = self.primary
+        assert p is not None
+        t_before, origin, absorbed, v_old = self._departure(p, p.last_seen + 1e-3)
+        frames = sorted({round(h[0], 4) for h in absorbed})
+        if origin is None or not 2 <= len(frames) <= 4:
+            return  # (a longer run off the path is the track's model failing, not a kick)
+        tt = np.array([h[0] for h in absorbed])
+        xy = np.array([(h[1], h[2]) for h in absorbed])
+        if np.ptp(tt) < 1e-3:
+            return
+        a = np.vstack([np.ones_like(tt), tt - tt[0]]).T
+        v = np.linalg.lstsq(a, xy, rcond=None)[0][1]
+        speed = float(math.hypot(v[0], v[1]))
+        if speed < 1e-6 or math.hypot(*(v - v_old)) < kc.creep_speed_change:
+            return
+        ox, oy = origin
+        ux, uy = v / speed
+        kicker = self._find_kicker(robots, ox, oy, ux, uy, t_before)
+        if kicker is None:
+            return
+        _, _, v_kicker, _ = robots.predict(np.array([kicker]), t_before)
+        if math.hypot(*(v - v_kicker[0])) < kc.creep_speed_change:
+            return  # it moves with the robot: dribbled, not kicked
+        if speed < kc.min_speed and self._kick_order(kicker, t_before) is None:
+            return  # slow: a push, unless we ordered this robot to kick
+        p.reset_velocity(float(v[0]), float(v[1]), 0.25)
+        self.carrier = None
+        counters["ball_velocity_jumps"] += 1
+        self._start_kick(
+            p,
+            robots,
+            field,
+            counters,
+            kicker,
+            t_before,
+            t_before,
+            float(tt.min()),
+            ox,
+            oy,
+            float(v_old[0]),
+            float(v_old[1]),
+            history=absorbed,
+        )
 
     def _kick_from_nowhere(self, tr, robots, field, counters, speed, ux, uy, t1, x1, y1) -> None:
         kc = self.kick_cfg
@@ -522,7 +628,21 @@ class BallTracker:
         )
 
     def _start_kick(
-        self, tr, robots, field, counters, kicker, t_kick, t_before, t1, ox, oy, ovx, ovy, extra=()
+        self,
+        tr,
+        robots,
+        field,
+        counters,
+        kicker,
+        t_kick,
+        t_before,
+        t1,
+        ox,
+        oy,
+        ovx,
+        ovy,
+        extra=(),
+        history=None,
     ) -> None:
         speed = math.hypot(tr.vx, tr.vy)
         tr.sliding = True
@@ -550,18 +670,46 @@ class BallTracker:
             field.chip_model,
             self.cfg.min_hop_height,
             field.ball_radius,
-            heading=self._heading_at(robots, kicker, t_kick),
+            prior=self._chip_prior(robots, kicker, t_kick),
+            frame_period=self._frame_period(),
         )
-        for tt, gx, gy, cam, mz in (*tr.history, *extra):
-            if cam is not None:
+        seen = set()
+        for tt, gx, gy, cam, mz in (*(tr.history if history is None else history), *extra):
+            key = (round(tt, 4), cam)
+            if cam is not None and key not in seen:  # each camera's frame once
+                seen.add(key)
                 self.analyzer.add(tt, np.array([gx, gy]), cam, mz)
+        self._jump = None
         self.last_kick = self.analyzer.event
         self.kicks.append(self.last_kick)
 
-    @staticmethod
-    def _heading_at(robots: RobotBank, row: int, t: float) -> np.ndarray:
-        _, th, _, _ = robots.predict(np.array([row]), t)
-        return np.array([math.cos(th[0]), math.sin(th[0])])
+    def _chip_prior(self, robots: RobotBank, row: int, t: float) -> ChipPrior:
+        """What the kicker says of a chip: its heading and velocity, and our own order."""
+        kc = self.kick_cfg
+        _, th, vel, _ = robots.predict(np.array([row]), t)
+        heading = np.array([math.cos(th[0]), math.sin(th[0])])
+        base = (float(vel[0, 0]), float(vel[0, 1]))
+        order = self._kick_order(row, t)
+        if order is not None and order[1] > 0.0:
+            speed, angle = order
+            return ChipPrior(
+                heading,
+                kc.heading_prior_sigma,
+                base,
+                angle,
+                kc.order_angle_sigma,
+                speed,
+                kc.order_speed_sigma * speed,
+            )
+        return ChipPrior(
+            heading, kc.heading_prior_sigma, base, kc.chip_angle_prior, kc.chip_angle_prior_sigma
+        )
+
+    def _frame_period(self) -> float:
+        ft = self.frame_times
+        if len(ft) < 3:
+            return 1.0 / 60.0
+        return float(min(max(np.median(np.diff(np.asarray(ft))), 1.0 / 120.0), 1.0 / 30.0))
 
     def _find_kicker(
         self, robots: RobotBank, ox: float, oy: float, ux: float, uy: float, t: float

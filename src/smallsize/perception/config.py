@@ -184,6 +184,13 @@ class KickConfig:
     # ... within this gate (m) around the flat prediction, growing with time of flight.
     analysis_gate: float = 0.15
     analysis_gate_growth: float = 2.5  # m/s
+    # A chip toward a camera can make its image creep away from the kicker at well under
+    # min_speed: a ball that leaves a kicker's dribbler this much faster (m/s) than both the
+    # ball and the kicker moved is kicked (below min_speed only after our own kick order).
+    creep_speed_change: float = 0.4
+    # The ball's old track may have taken the kicked ball's first frames (its image hardly
+    # moves at first), up to this long (s) before the new track started.
+    max_absorbed: float = 0.1
     # The kick velocity is fitted to the frames within this long (s) after the kick.
     flat_fit_time: float = 0.1
     # A chip needs at least this many frames and this much time since the kick.
@@ -191,14 +198,26 @@ class KickConfig:
     chip_min_time: float = 0.05  # s
     # Vertical speed (m/s) below which a "chip" fit is a flat kick (1 m/s: 5 cm apex).
     chip_min_vz: float = 1.0
-    # The chip fit must beat the flat fit by this much (chi^2 units of the ball noise).
+    # The chip fit must beat the flat fit by this much (chi^2 units of the ball noise); less
+    # after our own chip order (the chip fit then also holds the ordered speed and angle, so a
+    # flat ball does not fit it).
     chip_chi2_gain: float = 16.0
+    chip_chi2_gain_ordered: float = 0.0
     # Priors of the chip fit, for the ill-posed cases (one camera nearly above the ball): chip
     # kickers launch at a fixed elevation of about 45 degrees (SSL robots: 40-60), and along
     # the kicker's heading. Weak: well-observed chips are not pulled.
     chip_angle_prior: float = 0.785  # rad
     chip_angle_prior_sigma: float = 0.26  # rad
+    # The kick adds to the kicker's own velocity along its heading (rad, sigma).
     heading_prior_sigma: float = 0.15  # rad
+    # Our own chips: the order we sent (speed and elevation) is a prior too. Kickers miss the
+    # ordered speed by some 10 %; the elevation is the chip plate's, a few degrees.
+    order_speed_sigma: float = 0.1  # fraction of the ordered speed
+    order_angle_sigma: float = 0.05  # rad
+    # An order counts for a kick up to this long (s) after it was last repeated (firmware keeps
+    # the kicker armed a while), and this long before it took effect (latency estimates).
+    order_window: float = 0.2
+    order_slack: float = 0.05
     # A flight whose measurements leave the fitted projection by this much (m) for
     # flight_abort_frames frames was intercepted: back to flat tracking.
     flight_abort_error: float = 0.12
@@ -215,6 +234,13 @@ class PerceptionConfig:
     # until it takes effect on the robot. The world is predicted by both.
     vision_latency: float = 0.045
     radio_latency: float = 0.010
+    # Which vision latency predicts the world: "configured" (vision_latency above; the embedded
+    # simulator knows it exactly) or "observed" (measured from the packets' capture, send and
+    # receive times; a real field or another simulator).
+    latency_source: str = "configured"
+    # s, vision host to us, added to t_sent - t_capture when the receive times are on another
+    # clock than the vision system's (a switched LAN: about a millisecond).
+    network_latency: float = 0.001
     # Nominal vision frame period (s), used before the cameras' own rate is known.
     frame_period: float = 1.0 / 60.0
     input: InputConfig = field(default_factory=InputConfig)

@@ -39,6 +39,9 @@ class KickEvent:
     frames_to_detect: int  # frames with the kicked ball up to the recognition
     trajectory: BallTrajectory | None = None
     t_chip_detected: float | None = None  # capture time at which it was recognised as a chip
+    # 1-sigma uncertainty (m) of the first touchdown point along its worst direction, from the
+    # fit's covariance and the spread over the possible kick times
+    touchdown_sigma: float | None = None
 
     @property
     def speed(self) -> float:
@@ -68,63 +71,104 @@ class KickEvent:
 # ----- fits ------------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class ChipPrior:
+    """What is known of a chip before its flight is seen: soft Gaussian rows of the fit.
+
+    The kick adds to the kicker's velocity `base` (m/s, 2D): the ball leaves along the kicker's
+    `heading` (unit vector) at the elevation `angle`, and at `speed` (m/s, relative to the
+    kicker) when our own command says so. An infinite sigma leaves that one out.
+    """
+
+    heading: np.ndarray | None = None
+    heading_sigma: float = math.inf  # rad
+    base: tuple[float, float] = (0.0, 0.0)
+    angle: float = 0.785  # rad
+    angle_sigma: float = math.inf  # rad
+    speed: float | None = None
+    speed_sigma: float = math.inf  # m/s
+
+    def rows(self, params: np.ndarray) -> list[tuple[np.ndarray, float, float]]:
+        """(row, value, sigma) with row @ params ~ value, linearised around params."""
+        out = []
+        bx, by = self.base
+        wx, wy = params[2] - bx, params[3] - by  # the kick's own ground velocity
+        if self.heading is not None:
+            hx, hy = float(self.heading[0]), float(self.heading[1])
+            # the fit's own direction only while it is still unsure of it
+            if math.hypot(wx, wy) < 0.1 or wx * hx + wy * hy <= 0.0:
+                wx, wy = hx * 0.1, hy * 0.1
+        w = math.hypot(wx, wy)
+        if w < 0.1:
+            return out
+        ux, uy = wx / w, wy / w
+        if self.heading is not None and math.isfinite(self.heading_sigma):
+            hx, hy = float(self.heading[0]), float(self.heading[1])
+            s_lat = max(self.heading_sigma * w, 0.02)
+            out.append((np.array([0.0, 0.0, -hy, hx, 0.0]), -hy * bx + hx * by, s_lat))
+        if math.isfinite(self.angle_sigma):
+            # vz = tan(angle) |w|, with |w| ~ u . w
+            k = math.tan(self.angle)
+            s_vz = self.angle_sigma * w / math.cos(self.angle) ** 2
+            out.append(
+                (np.array([0.0, 0.0, -k * ux, -k * uy, 1.0]), -k * (ux * bx + uy * by), s_vz)
+            )
+        if self.speed is not None and math.isfinite(self.speed_sigma):
+            n = math.hypot(w, params[4])
+            e = np.array([0.0, 0.0, wx / n, wy / n, params[4] / n])
+            out.append((e, self.speed + e[2] * bx + e[3] * by, self.speed_sigma))
+        return out
+
+
+@dataclass(frozen=True)
+class ChipFit:
+    """A ballistic flight from (x0, y0, r) at tau = 0: params (x0, y0, vx, vy, vz)."""
+
+    params: np.ndarray
+    chi2: float  # of the measurements alone (units of the ball noise)
+    cost: float  # chi2 plus the priors' share: the (negative log) posterior
+    cov: np.ndarray  # (5, 5) of params
+
+    def touchdown(self) -> tuple[float, np.ndarray, np.ndarray]:
+        """(time after tau = 0, (x, y), 2x2 covariance) of the first touchdown."""
+        x0, y0, vx, vy, vz = self.params
+        dur = max(2.0 * vz / GRAVITY, 0.0)
+        jac = np.array(
+            [[1.0, 0.0, dur, 0.0, 2.0 * vx / GRAVITY], [0.0, 1.0, 0.0, dur, 2.0 * vy / GRAVITY]]
+        )
+        return dur, np.array([x0 + vx * dur, y0 + vy * dur]), jac @ self.cov @ jac.T
+
+
 def fit_chip(
     tau: np.ndarray,
     g: np.ndarray,
     cam: np.ndarray,
     mz: np.ndarray,
-    prior: np.ndarray,
-    prior_sigma: float,
+    origin: np.ndarray,
+    origin_sigma: float,
     sigma: float,
     radius: float,
-    heading: np.ndarray | None = None,
-    heading_sigma: float = math.inf,
-    angle: float = 0.785,
-    angle_sigma: float = math.inf,
-) -> tuple[np.ndarray, float]:
-    """Ballistic flight from (x0, y0, r) at tau = 0: ((x0, y0, vx, vy, vz), chi^2).
+    prior: ChipPrior | None = None,
+) -> ChipFit:
+    """The ballistic flight from (x0, y0, r) at tau = 0 that best explains what was seen.
 
     tau: (n,) time since the kick; g: (n, 2) reported ground positions; cam: (n, 3) camera
     positions; mz: (n,) reported height of the ball centre, nan where the source gives none.
-    prior: kick position (prior_sigma, m). Optional soft priors: the ground direction along
-    `heading` (unit vector; heading_sigma, rad) and the elevation `angle` (angle_sigma, rad);
-    the returned chi^2 counts the measurements only.
+    origin: where the kick started (origin_sigma, m); prior: the kick's soft priors.
     """
     # The linear form has the noisy measurement in its design matrix (a biased estimate):
     # it only starts Gauss-Newton on the exact projection model.
-    params, _ = _fit_chip(tau, g, cam, mz, prior, prior_sigma, sigma, radius, ())
-    extra = chip_priors(params, heading, heading_sigma, angle, angle_sigma)
-    return _refine_chip(params, tau, g, cam, mz, prior, prior_sigma, sigma, radius, extra)
+    params = _fit_chip(tau, g, cam, mz, origin, origin_sigma, sigma, radius)
+    return _refine_chip(params, tau, g, cam, mz, origin, origin_sigma, sigma, radius, prior)
 
 
-def chip_priors(
-    params: np.ndarray,
-    heading: np.ndarray | None,
-    heading_sigma: float,
-    angle: float,
-    angle_sigma: float,
-) -> list:
-    """The soft prior rows (row, value, sigma) of fit_chip around the current estimate."""
-    extra = []
-    vxy = float(math.hypot(params[2], params[3]))
-    if heading is not None and math.isfinite(heading_sigma) and vxy > 0.1:
-        s_lat = max(heading_sigma * vxy, 0.02)
-        extra.append((np.array([0.0, 0.0, -heading[1], heading[0], 0.0]), 0.0, s_lat))
-    if math.isfinite(angle_sigma) and vxy > 0.1:
-        ux, uy = params[2] / vxy, params[3] / vxy
-        k = math.tan(angle)
-        s_vz = angle_sigma * vxy / math.cos(angle) ** 2
-        extra.append((np.array([0.0, 0.0, -k * ux, -k * uy, 1.0]), 0.0, s_vz))
-    return extra
-
-
-def _refine_chip(params, tau, g, cam, mz, prior, prior_sigma, sigma, radius, extra, steps=4):
-    """Gauss-Newton on the ground projection of the ballistic flight; ((params), chi^2)."""
+def _refine_chip(params, tau, g, cam, mz, origin, origin_sigma, sigma, radius, prior, steps=6):
+    """Gauss-Newton on the ground projection of the ballistic flight."""
     n = len(tau)
     has_z = ~np.isnan(mz)
     half_g = 0.5 * GRAVITY * tau * tau
-    chi = math.inf
-    for _ in range(steps):
+    done = False
+    for it in range(steps + 1):
         px = params[0] + params[2] * tau
         py = params[1] + params[3] * tau
         pz = radius + params[4] * tau - half_g
@@ -141,8 +185,7 @@ def _refine_chip(params, tau, g, cam, mz, prior, prior_sigma, sigma, radius, ext
             s = np.where(has_z, 1.0, s)
             dz_x = np.where(has_z, 0.0, dz_x)
             dz_y = np.where(has_z, 0.0, dz_y)
-        ncol = 5
-        jac = np.zeros((2 * n, ncol))
+        jac = np.zeros((2 * n, 5))
         jac[0::2, 0] = s
         jac[0::2, 2] = s * tau
         jac[0::2, 4] = dz_x * tau
@@ -156,36 +199,42 @@ def _refine_chip(params, tau, g, cam, mz, prior, prior_sigma, sigma, radius, ext
         vals = [res]
         if has_z.any():
             idx = np.flatnonzero(has_z)
-            jz = np.zeros((len(idx), ncol))
+            jz = np.zeros((len(idx), 5))
             jz[:, 4] = tau[idx]
             rows.append(jz)
             vals.append(mz[idx] - pz[idx])
         n_meas = sum(len(v) for v in vals)
-        w = sigma / prior_sigma
-        jp = np.zeros((2, ncol))
+        w = sigma / origin_sigma
+        jp = np.zeros((2, 5))
         jp[0, 0] = jp[1, 1] = w
         rows.append(jp)
-        vals.append(w * (prior - params[:2]))
-        for row, value, sd in extra:
+        vals.append(w * (origin - params[:2]))
+        for row, value, sd in prior.rows(params) if prior is not None else ():
             k = sigma / sd
             rows.append(k * row[None, :])
             vals.append(np.array([k * (value - row @ params)]))
         j = np.vstack(rows)
         r = np.concatenate(vals)
-        meas = r[:n_meas]
-        chi = float(meas @ meas) / (sigma * sigma)
+        if done or it == steps:
+            break  # the residuals and the covariance at the final params
         step = _solve(j, r)
         params = params + step
-        if float(np.abs(step).max()) < 1e-6:
-            break
-    return params, chi
+        done = float(np.abs(step).max()) < 1e-6
+    meas = r[:n_meas]
+    info = j.T @ j / (sigma * sigma)
+    try:
+        cov = np.linalg.inv(info + 1e-12 * np.eye(5))
+    except np.linalg.LinAlgError:
+        cov = np.full((5, 5), np.inf)
+    return ChipFit(params, float(meas @ meas) / sigma**2, float(r @ r) / sigma**2, cov)
 
 
-def _fit_chip(tau, g, cam, mz, prior, prior_sigma, sigma, radius, extra):
+def _fit_chip(tau, g, cam, mz, origin, origin_sigma, sigma, radius):
+    """The linear least-squares start (the projection multiplied out)."""
     n = len(tau)
     a = np.zeros((2 * n + 2, 5))
     b = np.zeros(2 * n + 2)
-    w_prior = sigma / prior_sigma
+    w_prior = sigma / origin_sigma
     half_g = 0.5 * GRAVITY * tau * tau
     has_z = ~np.isnan(mz)
     h = cam[:, 2] - radius
@@ -213,19 +262,10 @@ def _fit_chip(tau, g, cam, mz, prior, prior_sigma, sigma, radius, extra):
         a = np.vstack([a, az])
         b = np.concatenate([b, bz])
     a[2 * n, 0] = w_prior
-    b[2 * n] = w_prior * prior[0]
+    b[2 * n] = w_prior * origin[0]
     a[2 * n + 1, 1] = w_prior
-    b[2 * n + 1] = w_prior * prior[1]
-    n_meas = len(b) - 2
-    if extra:
-        rows = [row * (sigma / s) for row, _, s in extra]
-        vals = [v * (sigma / s) for _, v, s in extra]
-        a = np.vstack([a, np.array(rows)])
-        b = np.concatenate([b, np.array(vals)])
-    params = _solve(a, b)
-    res = a @ params - b
-    meas = np.r_[res[: 2 * n], res[2 * n + 2 : n_meas + 2]] if n_meas > 2 * n else res[: 2 * n]
-    return params, float(meas @ meas) / (sigma * sigma)
+    b[2 * n + 1] = w_prior * origin[1]
+    return _solve(a, b)
 
 
 def fit_flat(
@@ -331,10 +371,12 @@ class KickAnalyzer:
         chip_model: ChipModel,
         min_hop_height: float,
         radius: float,
-        heading: np.ndarray | None = None,
+        prior: ChipPrior | None = None,
+        frame_period: float = 1.0 / 60.0,
     ) -> None:
         self.event = event
-        self.heading = heading  # unit vector of the kicker's heading, when known
+        self.prior = prior  # what the kicker tells of the chip before its flight is seen
+        self.frame_period = frame_period
         self.cfg = cfg
         self.sigma = sigma
         self.model = model
@@ -435,7 +477,8 @@ class KickAnalyzer:
         best = self._fit_chip(tt, g, cam, mz, prior_sigma)
         if best is None:
             return
-        params, chi_chip, t0 = best
+        fit, t0, td_sigma = best
+        params, chi_chip = fit.params, fit.chi2
         n_frames = len(self._frames)
         span = float(tt.max() - t0)
         if self.status == "undecided":
@@ -443,11 +486,10 @@ class KickAnalyzer:
                 tt - self.event.t, g, self.origin, prior_sigma, self.sigma, self.model
             )
             enough = n_frames >= self.cfg.chip_min_frames and span >= self.cfg.chip_min_time
-            is_chip = (
-                enough
-                and params[4] >= self.cfg.chip_min_vz
-                and chi_flat - chi_chip >= self.cfg.chip_chi2_gain
-            )
+            # our own chip order makes a chip likely from the start: less evidence needed
+            ordered = self.prior is not None and self.prior.speed is not None
+            gain = self.cfg.chip_chi2_gain_ordered if ordered else self.cfg.chip_chi2_gain
+            is_chip = enough and params[4] >= self.cfg.chip_min_vz and chi_flat - chi_chip >= gain
             if is_chip:
                 self.status = "chip"
                 self.event = replace(self.event, chip=True, t_chip_detected=float(tt.max()))
@@ -462,7 +504,12 @@ class KickAnalyzer:
                 t0, pos, vel, self.model, self.chip_model, self.min_hop_height, self.radius
             )
             self.event = replace(
-                self.event, t=t0, pos=pos[:2].copy(), vel=vel, trajectory=self.trajectory
+                self.event,
+                t=t0,
+                pos=pos[:2].copy(),
+                vel=vel,
+                trajectory=self.trajectory,
+                touchdown_sigma=td_sigma,
             )
 
     def _fit_flat(self, tt: np.ndarray, g: np.ndarray, prior_sigma: float) -> None:
@@ -489,29 +536,59 @@ class KickAnalyzer:
             self.event = replace(self.event, pos=self.flat_p0.copy(), vel=vel, trajectory=traj)
 
     def _fit_chip(self, tt, g, cam, mz, prior_sigma):
-        """The best chip fit over candidate kick times between the last frame of the ball on
-        its old path and the first off it."""
-        cfg = self.cfg
-        lo, hi = self.t_before, min(self.t_after, float(tt.min()))
+        """The best chip fit over candidate kick times, with the touchdown's uncertainty:
+        (fit, kick time, touchdown sigma in m)."""
+        # Between the last frame of the ball on its old path and the first off it; one frame
+        # earlier too, as that last frame may already hold the kicked ball, its image hardly
+        # moved yet (a chip toward the camera).
+        lo = self.t_before - self.frame_period
+        hi = min(self.t_after, float(tt.min()))
         if hi <= lo:
-            lo = hi - 1.0 / 60.0
-        best = None
-        for t0 in np.linspace(lo, hi, 5):
-            prior = self.origin + self.origin_vel * (t0 - self.t_before)
-            params, chi = fit_chip(
-                tt - t0,
-                g,
-                cam,
-                mz,
-                prior,
+            lo = hi - self.frame_period
+        times = np.linspace(lo, hi, 7)
+        warm = self.chip_params if self.status == "chip" else None
+        if warm is not None:
+            # in flight: around the kick time found before, from the flight found before
+            # (a step or two of Gauss-Newton; the analysis runs every frame)
+            k = int(np.argmin(np.abs(times - self.chip_t0)))
+            times = times[max(k - 1, 0) : k + 2]
+        fits = []
+        for t0 in times:
+            origin = self.origin + self.origin_vel * (t0 - self.t_before)
+            after = tt > t0 + 1e-4
+            if after.sum() < 2:
+                continue
+            args = (
+                tt[after] - t0,
+                g[after],
+                cam[after],
+                mz[after],
+                origin,
                 prior_sigma,
                 self.sigma,
                 self.radius,
-                self.heading,
-                cfg.heading_prior_sigma,
-                cfg.chip_angle_prior,
-                cfg.chip_angle_prior_sigma,
+                self.prior,
             )
-            if best is None or chi < best[1]:
-                best = (params, chi, float(t0))
-        return best
+            fit = fit_chip(*args) if warm is None else _refine_chip(warm, *args, steps=3)
+            if not after.all():
+                # this kick time says those frames still saw the ball on its old path
+                old = self.origin + np.outer(tt[~after] - self.t_before, self.origin_vel)
+                extra = float(np.sum((g[~after] - old) ** 2)) / self.sigma**2
+                fit = replace(fit, chi2=fit.chi2 + extra, cost=fit.cost + extra)
+            fits.append((fit, float(t0)))
+        if not fits:
+            return None
+        best = min(fits, key=lambda f: f[0].cost)
+        # the posterior over the kick times: each candidate's touchdown, weighted
+        c0 = best[0].cost
+        w = np.array([math.exp(-0.5 * min(f.cost - c0, 50.0)) for f, _ in fits])
+        w /= w.sum()
+        downs = [f.touchdown() for f, _ in fits]
+        pts = np.array([d[1] for d in downs])
+        mean = w @ pts
+        cov = sum(
+            wi * (d[2] + np.outer(p - mean, p - mean))
+            for wi, d, p in zip(w, downs, pts, strict=True)
+        )
+        sd = math.sqrt(max(float(np.linalg.eigvalsh(cov)[-1]), 0.0))
+        return best[0], best[1], sd

@@ -27,7 +27,7 @@ import logging
 import math
 import time
 import uuid
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 
@@ -48,6 +48,11 @@ from smallsize.world.state import BallState, RobotState, WorldState
 log = logging.getLogger(__name__)
 
 _LOG_INTERVAL = 1.0  # s between debug lines of one kind
+# The latency estimate: the median of this many recent packets (4 cameras at 60 Hz: 1.25 s),
+# once it has at least LATENCY_MIN_SAMPLES (a late packet or a scheduler hiccup moves a median
+# little, a mean much).
+LATENCY_SAMPLES = 300
+LATENCY_MIN_SAMPLES = 10
 
 
 @dataclass
@@ -75,6 +80,7 @@ class Perception:
         radio_latency: float | None = None,
         defend_positive_x: bool = False,
         name: str = "smallsize",
+        latency_source: str | None = None,
     ) -> None:
         if our_color not in (YELLOW, BLUE):
             raise ValueError(f"our_color must be YELLOW (1) or BLUE (2), not {our_color!r}")
@@ -83,6 +89,12 @@ class Perception:
             cfg = replace(cfg, vision_latency=float(vision_latency))
         if radio_latency is not None:
             cfg = replace(cfg, radio_latency=float(radio_latency))
+        if latency_source is not None:
+            cfg = replace(cfg, latency_source=latency_source)
+        if cfg.latency_source not in ("configured", "observed"):
+            raise ValueError(
+                f"latency_source must be 'configured' or 'observed', not {cfg.latency_source!r}"
+            )
         self.config = cfg
         self.our_color = our_color
         self.field = field or FieldGeometry.division_a()
@@ -104,8 +116,11 @@ class Perception:
         self._geometry_keys: set[bytes] = set()
         self._last_log: dict[str, float] = {}
         self._last_now = -math.inf
-        self._latency: float | None = None
-        self._latency_n = 0
+        # recent receive - capture and sent - capture times (s), for the latency estimate
+        self._latency_samples: deque[float] = deque(maxlen=LATENCY_SAMPLES)
+        self._processing_samples: deque[float] = deque(maxlen=LATENCY_SAMPLES)
+        self._latency_cache: tuple[int, float | None, float | None] | None = None
+        self._latency_count = 0
         self._set_bounds()
 
     # ----- side and colour --------------------------------------------------------------------
@@ -136,8 +151,8 @@ class Perception:
     ) -> bool:
         """Apply one vision packet. True when it completed a vision frame. Never raises.
 
-        recv_time: when it arrived (only for `observed_latency`); sender: (host, port), checked
-        against `InputConfig.hosts`.
+        recv_time: when it arrived (our clock; for `observed_latency`); sender: (host, port),
+        checked against `InputConfig.hosts`.
         """
         try:
             return self._process(packet, sender, recv_time)
@@ -163,20 +178,59 @@ class Perception:
 
     @property
     def observed_latency(self) -> float | None:
-        """Smoothed receive time minus capture time (s), when the receive times passed to
-        `process` are on the vision clock (same host, or synchronized); None otherwise. A check
-        of the configured vision latency, not used by the filters."""
-        return self._latency if self._latency_n >= 10 else None
+        """Capture to receive (s): the median of the recent receive time minus capture time,
+        when the receive times passed to `process` are on the vision clock (same host, or
+        synchronized clocks); None otherwise or before enough packets."""
+        return self._latency_medians()[0]
 
-    def _note_latency(self, recv_time: float | None, t_capture: float) -> None:
+    @property
+    def processing_latency(self) -> float | None:
+        """Capture to send (s) inside the vision system: the median of t_sent - t_capture;
+        None when the source does not fill t_sent."""
+        return self._latency_medians()[1]
+
+    @property
+    def vision_latency(self) -> float:
+        """The capture-to-us latency the world is predicted by (s). `latency_source`
+        "configured": `config.vision_latency`. "observed": `observed_latency` when known, else
+        `processing_latency` plus `config.network_latency` (clocks not synchronized), else
+        the configured figure."""
+        cfg = self.config
+        if cfg.latency_source == "observed":
+            observed, processing = self._latency_medians()
+            if observed is not None:
+                return observed
+            if processing is not None:
+                return processing + cfg.network_latency
+        return cfg.vision_latency
+
+    def _latency_medians(self) -> tuple[float | None, float | None]:
+        # the medians only when asked, and once per new packet (a median over a few hundred)
+        cache = self._latency_cache
+        if cache is not None and cache[0] == self._latency_count:
+            return cache[1], cache[2]
+        out = []
+        for samples in (self._latency_samples, self._processing_samples):
+            out.append(float(np.median(samples)) if len(samples) >= LATENCY_MIN_SAMPLES else None)
+        observed, processing = out
+        if observed is not None and not 0.0 <= observed <= self.config.input.max_packet_age:
+            observed = None  # another clock, a few hundred ms away: not a latency
+        self._latency_cache = (self._latency_count, observed, processing)
+        return observed, processing
+
+    def _note_latency(self, recv_time: float | None, det) -> None:
+        t_capture = float(det.t_capture)
+        processing = float(det.t_sent) - t_capture
+        if 0.0 <= processing < self.config.input.max_packet_age and det.t_sent != 0.0:
+            self._processing_samples.append(processing)
+            self._latency_count += 1
         if recv_time is None:
             return
-        d = recv_time - t_capture
-        if not 0.0 <= d < 1.0:  # another clock: nothing to learn
+        d = float(recv_time) - t_capture
+        if not -0.5 < d < 1.0:  # another clock: nothing to learn
             return
-        self._latency_n += 1
-        a = max(0.02, 1.0 / self._latency_n)
-        self._latency = d if self._latency is None else self._latency + a * (d - self._latency)
+        self._latency_samples.append(d)
+        self._latency_count += 1
 
     def _process(self, packet, sender, recv_time=None) -> bool:
         cfg = self.config.input
@@ -201,7 +255,7 @@ class Perception:
             self._geometry(packet.geometry)
         if packet.HasField("detection"):
             done = self._detection(packet.detection)
-            self._note_latency(recv_time, float(packet.detection.t_capture))
+            self._note_latency(recv_time, packet.detection)
         elif not packet.HasField("geometry"):
             self._skip("empty_packet", "packet with neither detection nor geometry")
         return done
@@ -363,12 +417,12 @@ class Perception:
                 self.counters["bad_command"] += 1
                 return
             row = self.robots.row(self.our_color, rid)
+            t_on = t + self.config.radio_latency
             self.robots.add_command(
-                row,
-                t + self.config.radio_latency,
-                float(command.forward),
-                float(command.left),
-                float(command.angular),
+                row, t_on, float(command.forward), float(command.left), float(command.angular)
+            )
+            self.ball.note_kick_order(
+                row, t_on, float(command.kick_speed), math.radians(float(command.kick_angle_deg))
             )
         except (AttributeError, TypeError, ValueError):
             self.counters["bad_command"] += 1
@@ -387,13 +441,13 @@ class Perception:
     def _now(self) -> float:
         if math.isfinite(self._last_now) and self._last_now >= self.t_capture:
             return self._last_now
-        return self.t_capture + self.config.vision_latency
+        return self.t_capture + self.vision_latency
 
     def world(self, now: float | None = None, lookahead: float | None = None) -> WorldState:
         """The world at now + lookahead (defaults: newest capture + vision latency, and the
         radio latency), team-normalized: our goal at -x."""
         if now is None:
-            now = self.t_capture + self.config.vision_latency
+            now = self.t_capture + self.vision_latency
         else:
             self._last_now = float(now)
         if not math.isfinite(now):

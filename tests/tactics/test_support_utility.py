@@ -149,6 +149,24 @@ def test_their_penalty_rebounder_waits_legally_behind_the_ball():
     assert t.status is Status.IN_PROGRESS
 
 
+def test_their_penalty_rebound_side_stays_put_under_vision_noise():
+    # The ball on the mark lies on y = 0: noise must not flip the rebound spot across the
+    # kicker's line every frame. The side is the one the robot comes from, and is kept.
+    mark = np.asarray(FIELD_B.penalty_mark(True))
+    t = build("position_for_penalty")
+    g = game(Phase.PENALTY_PREPARE, ours=False)
+    sides = set()
+    for k, noise in enumerate([0.002, -0.002, 0.003, -0.001, 0.0]):
+        robot_y = 1.0 if k == 0 else -1.0  # later frames: the robot has moved across
+        w = world(ball=(mark[0], mark[1] + noise), ours=[(1, -2.0, robot_y)])
+        p = t.step(ctx(w, g), w.our_robot(1)).pos
+        sides.add(np.sign(p[1] - mark[1]))
+    assert sides == {1.0}
+    # A ball put elsewhere (off the middle) chooses again, toward the middle of the field.
+    w = world(ball=(mark[0], 1.0), ours=[(1, -2.0, 1.5)])
+    assert t.step(ctx(w, g), w.our_robot(1)).pos[1] < 1.0
+
+
 # ----- stand, stop, success, complete ---------------------------------------------------------
 
 

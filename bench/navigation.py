@@ -19,16 +19,19 @@ follow what navigation commands exactly.
   inside the navigator; nav_ms_11_p50 / _p99: the whole `Navigator.step` for 11 robots driving
   to random goals (each sees 21 other robots).
 
-Targets (issue 5): ERRT median <= 0.2 ms and p99 <= 1 ms; 11-robot call p99 <= 3 ms. The
-*_ms_* figures are wall-clock; *_cpu_ms_* are the same calls' CPU time (time.thread_time), which
-leaves out the time the process was not running: on a shared machine the wall-clock tails
-include other processes' turns.
+Targets (issue 5): ERRT median <= 0.2 ms and p99 <= 1 ms; 11-robot call p99 <= 3 ms, on one
+core. The *_ms_* figures (and `meets_targets`) are wall-clock (time.perf_counter); *_cpu_ms_* are
+the same calls' CPU time (time.thread_time, and `meets_targets_cpu`), which leaves out the time
+the process was not running: on a shared machine the wall-clock tails include other processes'
+turns (`load_avg` gives the machine's 1-minute load average before and after). The compiled
+kernels are loaded (or compiled) by an untimed `warm_up()` first, as a Navigator does when built.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import platform
 import time
 from typing import Any
@@ -37,11 +40,24 @@ import _common
 import numpy as np
 
 from smallsize.geom import FieldGeometry
-from smallsize.navigation import NavigationParams, Navigator, NavTarget, Planner, WaypointCache
+from smallsize.navigation import (
+    NavigationParams,
+    Navigator,
+    NavTarget,
+    Planner,
+    WaypointCache,
+    warm_up,
+)
 from smallsize.navigation.errt import plain_rrt_params
 from smallsize.world.state import BallState, RobotState, WorldState
 
 TARGETS = {"errt_plan_ms_p50": 0.2, "errt_plan_ms_p99": 1.0, "nav_ms_11_p99": 3.0}
+# The same targets on the CPU-time figures.
+CPU_KEYS = {
+    "errt_plan_ms_p50": "errt_plan_cpu_ms_p50",
+    "errt_plan_ms_p99": "errt_plan_cpu_ms_p99",
+    "nav_ms_11_p99": "nav_cpu_ms_11_p99",
+}
 DT = 1.0 / 60.0
 
 
@@ -215,12 +231,17 @@ def main(argv: list[str]) -> dict[str, Any]:
     parser.add_argument("--frames", type=int, default=1200, help="11-robot frames")
     args = parser.parse_args(argv)
     field = FieldGeometry.division_a()
+    load = [round(os.getloadavg()[0], 2)]
     with _common.one_core() as cpu:
+        warm_up()  # untimed: loads the compiled kernels (or compiles them, without a cache)
         errt = bench_errt(field, np.random.default_rng(args.seed), args.episodes, 360)
         team = bench_team(field, np.random.default_rng(args.seed + 1), args.frames)
+    load.append(round(os.getloadavg()[0], 2))
     result: dict[str, Any] = {"bench": "navigation", "field": field.name, **errt, **team}
     result["targets"] = TARGETS
     result["meets_targets"] = {k: bool(result[k] <= v) for k, v in TARGETS.items()}
+    result["meets_targets_cpu"] = {k: bool(result[CPU_KEYS[k]] <= v) for k, v in TARGETS.items()}
+    result["load_avg"] = load
     result["python"] = platform.python_version()
     result["numpy"] = np.__version__
     result["cpu"] = cpu

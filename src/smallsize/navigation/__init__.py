@@ -1,7 +1,8 @@
 """Navigation: rule obstacles, ERRT path planning, motion profiles, dynamic safety search.
 
 `Navigator.step(world, targets, rules)` is the one call per frame for the whole team; the pieces
-are usable on their own (`ObstacleSet`, `Planner`, `profile_2d`, `safety_search`).
+are usable on their own (`ObstacleSet`, `Planner`, `profile_2d`, `safety_search`). Their hot loops
+are numba kernels; `warm_up()` loads them all (call it before the first frame of a match).
 """
 
 from smallsize.navigation.errt import (
@@ -30,6 +31,7 @@ from smallsize.navigation.safety import (
     StaticObstacles,
     safety_search,
 )
+from smallsize.navigation.warmup import warm_up
 
 __all__ = [
     "ERRTParams",
@@ -57,4 +59,5 @@ __all__ = [
     "profile_2d",
     "safety_search",
     "stadium",
+    "warm_up",
 ]

@@ -1,5 +1,5 @@
 """ERRT path planning (Bruce & Veloso, "Real-time randomized path planning for robot navigation",
-IROS 2002), vectorized for NumPy, and the plain RRT it is compared with.
+IROS 2002), with its rounds compiled by numba, and the plain RRT it is compared with.
 
 What ERRT adds to an RRT, as CMDragons' planner does it (algorithms.md 2.1):
 - goal bias: with probability `p_goal` an extension heads for the goal (from the tree node
@@ -11,20 +11,21 @@ What ERRT adds to an RRT, as CMDragons' planner does it (algorithms.md 2.1):
 Each extension advances in fixed steps of `step` from the tree node nearest its target, until it
 reaches the target, touches an obstacle or has made `max_steps` steps (EXTEND repeated, as in
 RRT-Connect's CONNECT); every step's end becomes a node, and a reached target always does.
-Python pays per NumPy call rather than per number, so the planner runs `batch` extensions at once
-per round, and `plan_many` runs the rounds of several robots in lockstep: one nearest-node search
-and one exact ray cast (`ObstacleSet.ray_cast`, with a per-robot obstacle mask) for all of them.
-The same cast checks, for every extension target, the straight line from the target to the goal;
-a robot's plan is done when one of its extensions reaches a target that sees the goal (the goal
-itself included), the cheapest such way winning. The path is then shortcut-smoothed (from each
-vertex, jump to the farthest vertex in sight), and its corners go into the cache.
+The planner runs `batch` extensions per round, and `plan_many` runs the rounds of several robots
+in lockstep: the random numbers of a round are drawn in NumPy (so a plan's random stream does not
+depend on how it is computed), and one compiled call (`_errt_round`) picks every target, finds
+its nearest node, casts the extension and, when the target was reached, its straight line to the
+goal (`obstacles.ray_t`, with each robot's obstacle mask), and grows the trees. A robot's plan is
+done when one of its extensions reaches a target that sees the goal (the goal itself included),
+the cheapest such way winning. The path is then shortcut-smoothed (from each vertex, jump to the
+farthest vertex in sight), and its corners go into the cache.
 
-Replanning every frame: the first round of a plan tries the last solution first, in the same
-cast: its corners and points pulled from them toward the straight line through their neighbours
-(one-corner paths), or its whole corner chain and pulled-in and corner-dropped variants of it
-(longer paths), with a bonus (`prefer_last`) so that a marginally shorter new way does not make
-the robot switch sides of an obstacle. A plan that still holds is found at once, and the path
-tightens around the obstacles from frame to frame.
+Replanning every frame: the first round of a plan tries the last solution first: its corners and
+points pulled from them toward the straight line through their neighbours (one-corner paths), or
+its whole corner chain and pulled-in and corner-dropped variants of it (longer paths), with a
+bonus (`prefer_last`) so that a marginally shorter new way does not make the robot switch sides
+of an obstacle. A plan that still holds is found at once, and the path tightens around the
+obstacles from frame to frame.
 
 A robot that starts inside an obstacle may leave it (the ray cast lets a segment out of the
 obstacle that contains its origin when it heads outward); a goal inside an obstacle is moved to the
@@ -35,11 +36,13 @@ nearest free point (plus `goal_clearance`) first. A goal that cannot be reached 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
-from smallsize.navigation.obstacles import ObstacleSet
+from smallsize.navigation.obstacles import ObstacleSet, ray_t
 
 __all__ = ["ERRTParams", "PlanResult", "Planner", "WaypointCache", "plain_rrt_params"]
 
@@ -56,10 +59,10 @@ class ERRTParams:
     step: float = 0.2
     # Steps one extension may take toward its target (bounds how far the tree grows per try).
     max_steps: int = 8
-    # Extensions tried together in one vectorized round.
+    # Extensions tried together in one (compiled) round.
     batch: int = 12
     # Rounds before giving up (a partial path toward the goal is returned then): bounds the
-    # worst case, about 0.1 ms a round; more rounds hardly ever succeed where 5 failed.
+    # worst case, some 10-50 us a round; more rounds hardly ever succeed where 5 failed.
     max_rounds: int = 5
     # Tree size limit (CMDragons-derived code uses 150-500 nodes).
     max_nodes: int = 400
@@ -137,7 +140,7 @@ class PlanResult:
     direct: bool  # the straight line was free (no tree was grown)
     goal_moved: bool  # the requested goal was inside an obstacle
     nodes: int = 1  # tree size
-    rounds: int = 0  # vectorized extension rounds run
+    rounds: int = 0  # extension rounds run
     debug: dict = field(default_factory=dict)
 
     @property
@@ -227,7 +230,7 @@ class Planner:
         nx[:, 0], ny[:, 0] = starts[todo, 0], starts[todo, 1]
         count = np.ones(m0, dtype=np.int64)
         g_todo = goals[todo]
-        mask_todo = masks[todo]
+        mask_todo = np.ascontiguousarray(masks[todo], dtype=np.bool_)
         use_wp = p.p_waypoint > 0.0
         wp_count = np.zeros(m0, dtype=np.int64)
         wp_pts = np.zeros((m0, 1, 2))
@@ -247,166 +250,90 @@ class Planner:
         found_via = np.zeros((m0, 2))
         rounds = np.zeros(m0, dtype=np.int64)
         act = np.arange(m0)  # rows still searching
-        recent = {}
+        # The last solutions: their points (tried first) and chains (re-checked whole).
+        recent_pts = np.zeros((m0, B, 2))
+        n_recent = np.zeros(m0, dtype=np.int64)
         chains = {}  # row -> the last solution's chain start, corners..., goal (2+ corners)
         if use_wp:
             for r, i in enumerate(todo):
                 c = caches[i]
-                if c is not None and len(c.recent):
-                    recent[r] = c.recent[:B]
-                if c is not None and len(c.corners) >= 2:
+                if c is None:
+                    continue
+                pts = c.recent[:B]
+                recent_pts[r, : len(pts)] = pts
+                n_recent[r] = len(pts)
+                if len(c.corners) >= 2:
                     ch = np.concatenate([starts[i][None], c.corners, goals[i][None]])
                     chains[r] = _chain_variants(ch, p.pull_in)
         found_chain: dict[int, np.ndarray] = {}
-        first_round = True
-        for _ in range(p.max_rounds):
+        circles, boxes, planes = obstacles.circles, obstacles.boxes, obstacles.halfplanes
+        no_pick = np.zeros((0, 0))
+        for it in range(p.max_rounds):
             m = len(act)
             if m == 0:
                 break
             rounds[act] += 1
             u = rng.random((m, B))
-            targets = lo + span * rng.random((m, B, 2))
-            is_goal = u < p.p_goal
+            unif = rng.random((m, B, 2))
+            pick = no_pick
             if use_wp:
-                is_wp = (~is_goal) & (u < p.p_goal + p.p_waypoint) & (wp_count[act] > 0)[:, None]
-                if is_wp.any():
-                    pick = (rng.random((m, B)) * wp_count[act][:, None]).astype(np.int64)
-                    wp = wp_pts[act[:, None], pick]
-                    targets = np.where(is_wp[..., None], wp, targets)
-            gt = g_todo[act]
-            targets = np.where(is_goal[..., None], gt[:, None, :], targets)
-            bonus = None
-            if first_round:
-                # The last solution's points go first: a plan that still holds is found at once.
-                bonus = np.zeros((m, B))
-                for r, pts in recent.items():
-                    targets[r, : len(pts)] = pts
-                    bonus[r, : len(pts)] = p.prefer_last
-                first_round = False
-            # Nearest node of each robot's tree to each of its targets.
-            top = int(count[act].max())
-            ax, ay = nx[act, :top], ny[act, :top]
-            d2 = (targets[:, :, 0:1] - ax[:, None, :]) ** 2 + (
-                targets[:, :, 1:2] - ay[:, None, :]
-            ) ** 2
-            if (count[act] < top).any():
-                d2 += np.where(np.arange(top)[None, :] >= count[act][:, None], np.inf, 0.0)[:, None]
-            oi = d2.argmin(axis=2)  # (m, B)
-            rows_m = np.arange(m)[:, None]
-            origins = np.empty((m, B, 2))
-            origins[..., 0] = ax[rows_m, oi]
-            origins[..., 1] = ay[rows_m, oi]
-            # One cast for all robots: the extensions, and each target's line to its goal.
-            flat_o = origins.reshape(-1, 2)
-            flat_t = targets.reshape(-1, 2)
-            rows_mask = np.repeat(mask_todo[act], B, axis=0)
-            seg_a = [flat_o, flat_t]
-            seg_b = [flat_t, np.repeat(gt, B, axis=0)]
-            seg_m = [rows_mask, rows_mask]
-            chain_rows = []
-            if bonus is not None and chains:
-                # The last solution's whole chain, re-checked in the same cast.
-                pos_r = {int(rr): k for k, rr in enumerate(act)}
-                for r, variants in chains.items():
-                    for ch in variants:
-                        seg_a.append(ch[:-1])
-                        seg_b.append(ch[1:])
-                        seg_m.append(
-                            np.broadcast_to(mask_todo[r], (len(ch) - 1, mask_todo.shape[1]))
-                        )
-                        chain_rows.append((pos_r[r], ch))
-            t = obstacles.ray_cast(
-                np.concatenate(seg_a), np.concatenate(seg_b), np.concatenate(seg_m)
-            )
-            t_ext = t[: m * B].reshape(m, B)
-            t_goal = t[m * B : 2 * m * B].reshape(m, B)
-            reached = t_ext >= 1.0
-            ext = targets - origins
-            length = np.hypot(ext[..., 0], ext[..., 1])
-            ok = reached & (t_goal >= 1.0)
-            done = ok.any(axis=1)
+                is_wp = (u >= p.p_goal) & (u < p.p_goal + p.p_waypoint)
+                if (is_wp & (wp_count[act] > 0)[:, None]).any():
+                    pick = rng.random((m, B))
             chain_cost = np.full(m, np.inf)
-            at = 2 * m * B
-            for k_row, ch in chain_rows:
-                if (t[at : at + len(ch) - 1] >= 1.0).all():
-                    d = np.diff(ch, axis=0)
-                    c_len = np.hypot(d[:, 0], d[:, 1]).sum() - p.prefer_last
-                    if c_len < chain_cost[k_row]:
-                        chain_cost[k_row] = c_len
-                        found_chain[int(act[k_row])] = ch
-                at += len(ch) - 1
-            done |= np.isfinite(chain_cost)
-            if done.any():
-                rows = np.flatnonzero(done)
-                gd = gt[rows, None, :] - targets[rows]
-                total = (
-                    cost[act[rows]][np.arange(len(rows))[:, None], oi[rows]]
-                    + length[rows]
-                    + np.hypot(gd[..., 0], gd[..., 1])
-                )
-                if bonus is not None:
-                    total = total - bonus[rows]
-                masked = np.where(ok[rows], total, np.inf)
-                best = masked.argmin(axis=1)
-                tree_best = masked[np.arange(len(rows)), best]
-                for k, rr in enumerate(rows):
-                    if tree_best[k] <= chain_cost[rr]:
-                        found_chain.pop(int(act[rr]), None)  # the new way is better
-                        found_node[act[rr]] = oi[rr, best[k]]
-                        found_via[act[rr]] = targets[rr, best[k]]
-            # Grow the others: fixed steps along each free prefix (the target when reached).
-            grow = ~done
-            if not grow.any():
-                act = act[grow]
-                continue
-            free_len = np.minimum(t_ext, 1.0) * length - p.clearance
-            # A reached target always becomes a node (the last of the steps, however far).
-            k = np.where(
-                reached,
-                np.minimum(np.ceil(length / step - 1e-9), p.max_steps + 1),
-                np.clip(np.floor(free_len / step), 0, p.max_steps),
-            ).astype(np.int64)
-            k[done] = 0
-            room = N - count[act]
-            k = np.where(np.cumsum(k, axis=1) <= room[:, None], k, 0)
-            kf = k.reshape(-1)
-            total_new = int(kf.sum())
-            if total_new:
-                ray = np.repeat(np.arange(m * B), kf)
-                row = ray // B
-                first = np.cumsum(kf) - kf
-                j = np.arange(total_new) - first[ray]
-                off = (np.cumsum(k, axis=1) - k).reshape(-1)
-                rr = act[row]
-                slot = count[rr] + off[ray] + j
-                lf = length.reshape(-1)
-                dist = np.minimum((j + 1) * step, lf[ray])
-                # The last node of a reached ray is its target.
-                last = (j == kf[ray] - 1) & reached.reshape(-1)[ray]
-                dist[last] = lf[ray][last]
-                scale = dist / np.maximum(lf[ray], 1e-12)
-                ef = ext.reshape(-1, 2)
-                nx[rr, slot] = flat_o[ray, 0] + ef[ray, 0] * scale
-                ny[rr, slot] = flat_o[ray, 1] + ef[ray, 1] * scale
-                of = oi.reshape(-1)
-                parent[rr, slot] = np.where(j == 0, of[ray], slot - 1)
-                cost[rr, slot] = cost[rr, of[ray]] + dist
-                count[act] += k.sum(axis=1)
-            act = act[grow]
-            # A tree that has not grown in two rounds is boxed in: stop spending rounds on it.
-            if rounds[act].min(initial=0) >= 2:
-                act = act[count[act] > 1]
+            if it == 0 and chains:
+                # The last solution's whole chain, re-checked: its variants in one cast.
+                chain_cost = _check_chains(chains, obstacles, mask_todo, p.prefer_last, found_chain)
+            done, tree_won = _errt_round(
+                act,
+                u,
+                unif,
+                pick,
+                wp_pts,
+                wp_count,
+                g_todo,
+                recent_pts,
+                n_recent,
+                it == 0,
+                p.prefer_last,
+                chain_cost,
+                nx,
+                ny,
+                parent,
+                cost,
+                count,
+                found_node,
+                found_via,
+                mask_todo,
+                circles,
+                boxes,
+                planes,
+                obstacles.escape_cos,
+                p.p_goal,
+                p.p_goal + p.p_waypoint,
+                lo[0],
+                lo[1],
+                span[0],
+                span[1],
+                step,
+                p.max_steps,
+                p.clearance,
+            )
+            for q in np.flatnonzero(tree_won):
+                found_chain.pop(int(act[q]), None)  # the new way is better
+            # (Rows are not dropped for not growing: a tree boxed in for two rounds may still
+            # find a gap in the next ones.)
+            act = act[~done]
 
         # ----- paths ------------------------------------------------------------------------
         paths = []
         reached_goal = found_node >= 0
-        reached_goal |= np.isin(np.arange(m0), list(found_chain))
+        reached_goal[list(found_chain)] = True
         for r in range(m0):
             if r in found_chain:
                 paths.append(found_chain[r].copy())
             elif reached_goal[r]:
-                chain = _ancestors(parent[r], int(found_node[r]))
-                pts = [np.stack([nx[r, chain], ny[r, chain]], axis=1)]
+                pts = [_tree_path(parent[r], nx[r], ny[r], int(found_node[r]))]
                 if np.hypot(*(found_via[r] - g_todo[r])) > 1e-9:
                     pts.append(found_via[r][None])
                 pts.append(g_todo[r][None])
@@ -416,8 +343,7 @@ class Planner:
                 best = int(
                     np.argmin((nx[r, :c] - g_todo[r, 0]) ** 2 + (ny[r, :c] - g_todo[r, 1]) ** 2)
                 )
-                chain = _ancestors(parent[r], best)
-                paths.append(np.stack([nx[r, chain], ny[r, chain]], axis=1))
+                paths.append(_tree_path(parent[r], nx[r], ny[r], best))
         raw = [len(q) for q in paths]
         if p.smooth:
             paths = shortcut_many(paths, obstacles, mask_todo)
@@ -450,60 +376,227 @@ class Planner:
         return results  # type: ignore[return-value]
 
 
-def _ancestors(parent: np.ndarray, i: int) -> np.ndarray:
-    chain = []
+def _check_chains(chains, obstacles, masks, prefer_last, found_chain) -> np.ndarray:
+    """The first round's re-check of the last solutions' chains (row -> variants), in one cast:
+    (rows,) the length (less `prefer_last`) of each row's shortest free variant (inf: none);
+    that variant goes into found_chain[row]."""
+    a, b, rows, spans = [], [], [], []
+    for r, variants in chains.items():
+        for ch in variants:
+            a.append(ch[:-1])
+            b.append(ch[1:])
+            rows.append(np.full(len(ch) - 1, r, dtype=np.int64))
+            spans.append((r, ch))
+    t = obstacles.ray_cast_rows(np.concatenate(a), np.concatenate(b), masks, np.concatenate(rows))
+    chain_cost = np.full(len(masks), np.inf)
+    at = 0
+    for r, ch in spans:
+        if (t[at : at + len(ch) - 1] >= 1.0).all():
+            d = np.diff(ch, axis=0)
+            c_len = np.hypot(d[:, 0], d[:, 1]).sum() - prefer_last
+            if c_len < chain_cost[r]:
+                chain_cost[r] = c_len
+                found_chain[r] = ch
+        at += len(ch) - 1
+    return chain_cost
+
+
+@numba.njit(cache=True)
+def _errt_round(
+    act,
+    u,
+    unif,
+    pick,
+    wp_pts,
+    wp_count,
+    goals,
+    recent,
+    n_recent,
+    first,
+    bonus,
+    chain_cost,
+    nx,
+    ny,
+    parent,
+    cost,
+    count,
+    found_node,
+    found_via,
+    masks,
+    circles,
+    boxes,
+    planes,
+    esc,
+    p_goal,
+    p_goal_wp,
+    lo_x,
+    lo_y,
+    span_x,
+    span_y,
+    step,
+    max_steps,
+    clearance,
+):
+    """One round of `batch` extensions for each tree row in act, grown in place.
+
+    Per row: choose the targets from the round's random numbers (u picks goal / cached
+    waypoint / uniform state; `pick` (empty: no waypoint this round) which waypoint), the row's
+    recent points first in the first round (their ways `bonus` cheaper); extend from each
+    target's nearest node; a free extension whose target sees the goal ends the row's search
+    (the cheapest such way, or the row's chain of cost chain_cost when that is cheaper). Returns
+    (done (m,), tree_won (m,): the tree's way was taken, found_node / found_via set). The other
+    rows grow fixed steps along each extension's free prefix (the target itself when reached).
+    """
+    m, B = u.shape
+    N = nx.shape[1]
+    done = np.zeros(m, dtype=np.bool_)
+    tree_won = np.zeros(m, dtype=np.bool_)
+    tx, ty = np.empty(B), np.empty(B)
+    oi = np.empty(B, dtype=np.int64)
+    t_ext, length = np.empty(B), np.empty(B)
+    ok = np.empty(B, dtype=np.bool_)
+    for q in range(m):
+        r = act[q]
+        mk = masks[r]
+        gx, gy = goals[r, 0], goals[r, 1]
+        c = count[r]
+        any_ok = False
+        for b in range(B):
+            x, y = lo_x + span_x * unif[q, b, 0], lo_y + span_y * unif[q, b, 1]
+            if u[q, b] < p_goal:
+                x, y = gx, gy
+            elif pick.shape[0] and u[q, b] < p_goal_wp and wp_count[r] > 0:
+                w = int(pick[q, b] * wp_count[r])
+                x, y = wp_pts[r, w, 0], wp_pts[r, w, 1]
+            if first and b < n_recent[r]:
+                x, y = recent[r, b, 0], recent[r, b, 1]
+            tx[b], ty[b] = x, y
+            best, bj = math.inf, 0
+            for j in range(c):
+                dx, dy = x - nx[r, j], y - ny[r, j]
+                d2 = dx * dx + dy * dy
+                if d2 < best:
+                    best, bj = d2, j
+            oi[b] = bj
+            ox, oy = nx[r, bj], ny[r, bj]
+            t_ext[b] = ray_t(ox, oy, x, y, mk, circles, boxes, planes, esc)
+            length[b] = math.hypot(x - ox, y - oy)
+            # The target's line to the goal matters only when the target was reached.
+            ok[b] = t_ext[b] >= 1.0 and ray_t(x, y, gx, gy, mk, circles, boxes, planes, esc) >= 1.0
+            any_ok |= ok[b]
+        if any_ok or math.isfinite(chain_cost[q]):
+            best, bb = math.inf, -1
+            for b in range(B):
+                if ok[b]:
+                    total = cost[r, oi[b]] + length[b] + math.hypot(gx - tx[b], gy - ty[b])
+                    if first and b < n_recent[r]:
+                        total -= bonus
+                    if total < best:
+                        best, bb = total, b
+            if bb >= 0 and best <= chain_cost[q]:
+                tree_won[q] = True
+                found_node[r] = oi[bb]
+                found_via[r, 0], found_via[r, 1] = tx[bb], ty[bb]
+            done[q] = True
+            continue
+        # Grow: fixed steps along each free prefix; a reached target always becomes a node
+        # (the last of the steps, however far). Extensions that would overflow the tree add none.
+        room = N - c
+        planned = 0
+        off = 0
+        for b in range(B):
+            reached = t_ext[b] >= 1.0
+            L = length[b]
+            if reached:
+                k = int(min(math.ceil(L / step - 1e-9), max_steps + 1))
+            else:
+                free_len = min(t_ext[b], 1.0) * L - clearance
+                k = int(min(max(math.floor(free_len / step), 0.0), max_steps))
+            planned += k
+            if planned > room:
+                k = 0
+            o = oi[b]
+            ox, oy = nx[r, o], ny[r, o]
+            ex, ey = tx[b] - ox, ty[b] - oy
+            for j in range(k):
+                slot = c + off + j
+                dist = L if (reached and j == k - 1) else min((j + 1) * step, L)
+                scale = dist / max(L, 1e-12)
+                nx[r, slot] = ox + ex * scale
+                ny[r, slot] = oy + ey * scale
+                parent[r, slot] = o if j == 0 else slot - 1
+                cost[r, slot] = cost[r, o] + dist
+            off += k
+        count[r] = c + off
+    return done, tree_won
+
+
+@numba.njit(cache=True)
+def _tree_path(parent, nx, ny, node):
+    """(k, 2) the tree's path from its root to `node` (one row of the planner's tree arrays)."""
+    k, i = 0, node
     while i >= 0:
-        chain.append(i)
-        i = int(parent[i])
-    return np.array(chain[::-1], dtype=np.int64)
+        k += 1
+        i = parent[i]
+    out = np.empty((k, 2))
+    i = node
+    for j in range(k - 1, -1, -1):
+        out[j, 0], out[j, 1] = nx[i], ny[i]
+        i = parent[i]
+    return out
 
 
-def _drop_collinear(path: np.ndarray) -> np.ndarray:
-    """Drop vertices where the path goes straight on (runs of fixed-step nodes)."""
-    if len(path) <= 2:
-        return path
-    d = np.diff(path, axis=0)
-    cr = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-    keep = np.ones(len(path), dtype=bool)
-    keep[1:-1] = np.abs(cr) > 1e-9
-    return path[keep]
+@numba.njit(cache=True)
+def _smooth(path, m, circles, boxes, planes, esc):
+    """One path, shortcut: vertices where it goes straight on (runs of fixed-step nodes) are
+    dropped, then from each vertex it jumps to the farthest later vertex in sight (mask row m).
+
+    The first and last vertices are known not to see each other (that is why it was planned),
+    so a path of three vertices or fewer is already as short as shortcuts make it.
+    """
+    n = path.shape[0]
+    if n <= 3:
+        return path.copy()
+    q = np.empty((n, 2))
+    q[0] = path[0]
+    k = 1
+    for i in range(1, n - 1):
+        d0x, d0y = path[i, 0] - path[i - 1, 0], path[i, 1] - path[i - 1, 1]
+        d1x, d1y = path[i + 1, 0] - path[i, 0], path[i + 1, 1] - path[i, 1]
+        if abs(d0x * d1y - d0y * d1x) > 1e-9:
+            q[k] = path[i]
+            k += 1
+    q[k] = path[n - 1]
+    k += 1
+    if k <= 3:
+        return q[:k].copy()
+    out = np.empty((k, 2))
+    out[0] = q[0]
+    o, cur = 1, 0
+    while cur < k - 1:
+        j = cur + 1  # the next vertex is always in sight (a tree edge); the guard anyway
+        for far in range(k - 1, cur, -1):
+            if (
+                ray_t(q[cur, 0], q[cur, 1], q[far, 0], q[far, 1], m, circles, boxes, planes, esc)
+                >= 1.0
+            ):
+                j = far
+                break
+        out[o] = q[j]
+        o += 1
+        cur = j
+    return out[:o].copy()
 
 
 def shortcut_many(
     paths: list[np.ndarray], obstacles: ObstacleSet, masks: np.ndarray
 ) -> list[np.ndarray]:
-    """Greedy shortcut smoothing of several paths: from each vertex, jump to the farthest later
-    vertex in sight. Each jump of all paths together is one ray cast.
-
-    The first and last vertices of a path are known not to see each other (that is why it was
-    planned), so a three-vertex path is already as short as shortcuts make it.
-    """
-    paths = [_drop_collinear(q) if len(q) > 3 else q for q in paths]
-    out = [list(q) if len(q) <= 3 else [q[0]] for q in paths]
-    cur = [0] * len(paths)
-    live = [r for r, q in enumerate(paths) if len(q) > 3]
-    while live:
-        a, b, mk, owner = [], [], [], []
-        for r in live:
-            later = paths[r][cur[r] + 1 :]
-            a.append(np.broadcast_to(paths[r][cur[r]], later.shape))
-            b.append(later)
-            mk.append(np.broadcast_to(masks[r], (len(later), masks.shape[1])))
-            owner.append(len(later))
-        t = obstacles.ray_cast(np.concatenate(a), np.concatenate(b), np.concatenate(mk))
-        nxt = []
-        pos = 0
-        for r, cnt in zip(live, owner, strict=True):
-            free = np.flatnonzero(t[pos : pos + cnt] >= 1.0)
-            pos += cnt
-            # The next vertex is always in sight (a tree edge); guard anyway.
-            j = cur[r] + 1 + (int(free[-1]) if len(free) else 0)
-            out[r].append(paths[r][j])
-            cur[r] = j
-            if j < len(paths[r]) - 1:
-                nxt.append(r)
-        live = nxt
-    return [np.array(o) for o in out]
+    """Greedy shortcut smoothing of several paths (see `_smooth`), path r under mask row r."""
+    args = (obstacles.circles, obstacles.boxes, obstacles.halfplanes, obstacles.escape_cos)
+    return [
+        _smooth(np.ascontiguousarray(q, dtype=np.float64), masks[r], *args)
+        for r, q in enumerate(paths)
+    ]
 
 
 def _chain_variants(chain: np.ndarray, tries: int) -> list[np.ndarray]:
@@ -527,18 +620,27 @@ def _chain_variants(chain: np.ndarray, tries: int) -> list[np.ndarray]:
     return out
 
 
-def _pulled_in(path: np.ndarray, tries: int) -> np.ndarray:
+@numba.njit(cache=True)
+def _pulled_in(path, tries):
     """Each interior vertex, then points from it toward the line through its neighbours.
 
     For vertex v between u and w the points lie at fractions 1/(tries+1) ... tries/(tries+1) of
     the way from v to its projection on the line uw, the tightest last. Returned in the order
     the planner tries them: for each vertex, tightest first.
     """
-    if len(path) < 3:
+    n = path.shape[0]
+    if n < 3:
         return np.zeros((0, 2))
-    u, v, w = path[:-2], path[1:-1], path[2:]
-    uw = w - u
-    den = np.maximum((uw * uw).sum(axis=1), 1e-12)
-    proj = u + (((v - u) * uw).sum(axis=1) / den)[:, None] * uw
-    fr = np.arange(tries, -1, -1, dtype=np.float64) / (tries + 1)  # tightest first, v last
-    return (v[:, None, :] + fr[None, :, None] * (proj - v)[:, None, :]).reshape(-1, 2)
+    out = np.empty(((n - 2) * (tries + 1), 2))
+    k = 0
+    for i in range(1, n - 1):
+        ux, uy = path[i - 1, 0], path[i - 1, 1]
+        vx, vy = path[i, 0], path[i, 1]
+        wx, wy = path[i + 1, 0] - ux, path[i + 1, 1] - uy
+        s = ((vx - ux) * wx + (vy - uy) * wy) / max(wx * wx + wy * wy, 1e-12)
+        px, py = ux + s * wx, uy + s * wy  # v's projection on the line uw
+        for j in range(tries, -1, -1):  # tightest first, v last
+            f = j / (tries + 1)
+            out[k, 0], out[k, 1] = vx + f * (px - vx), vy + f * (py - vy)
+            k += 1
+    return out

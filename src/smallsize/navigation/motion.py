@@ -13,13 +13,17 @@ a natural curve and the combined acceleration and speed never exceed the robot's
 
 The command for the next frame is the velocity the profile reaches at the end of that frame
 (the robot's firmware ramps toward it within the frame), and the angular velocity likewise from
-a one-axis profile on the heading error. Scalar math only: these run once per robot per frame.
+a one-axis profile on the heading error. Scalar math only: these run once per robot per frame,
+the hot ones compiled with numba.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+import numba
+import numpy as np
 
 __all__ = [
     "MotionLimits",
@@ -107,40 +111,61 @@ class Profile1D:
         return self.state(t)[1]
 
 
-def _rest_to_rest(x: float, v_max: float, a: float) -> list[tuple[float, float]]:
-    """Phases from rest to rest over x >= 0."""
+@numba.njit(cache=True)
+def _rest_to_rest_into(x, v_max, a, d, acc, n):
+    """Phases from rest to rest over x >= 0, appended to d, acc from index n; the new count."""
     if x <= 0.0:
-        return []
+        return n
     if x * a <= v_max * v_max:  # triangle: the peak speed sqrt(a x) stays below v_max
         t = math.sqrt(x / a)
-        return [(t, a), (t, -a)]
+        d[n], acc[n], d[n + 1], acc[n + 1] = t, a, t, -a
+        return n + 2
     t_acc = v_max / a
-    return [(t_acc, a), (x / v_max - t_acc, 0.0), (t_acc, -a)]
+    d[n], acc[n] = t_acc, a
+    d[n + 1], acc[n + 1] = x / v_max - t_acc, 0.0
+    d[n + 2], acc[n + 2] = t_acc, -a
+    return n + 3
+
+
+@numba.njit(cache=True)
+def _phases_into(x, v0, v_max, a, d, acc):
+    """Time-optimal phases (duration d, acceleration acc; at most 4) from (0, v0) to rest at x,
+    for x >= 0 (mirror beforehand); returns how many."""
+    if v0 < 0.0:
+        # Moving away: stop first (covering v0^2 / 2a the wrong way), then rest-to-rest.
+        d[0], acc[0] = -v0 / a, a
+        return _rest_to_rest_into(x + v0 * v0 / (2.0 * a), v_max, a, d, acc, 1)
+    d_stop = v0 * v0 / (2.0 * a)
+    if d_stop >= x - 1e-12:
+        # Cannot stop before x: brake to rest (overshooting by d_stop - x), then come back.
+        d[0], acc[0] = v0 / a, -a
+        n = _rest_to_rest_into(d_stop - x, v_max, a, d, acc, 1)
+        for i in range(1, n):
+            acc[i] = -acc[i]
+        return n
+    if v0 > v_max:
+        # Too fast for the limit: brake down to v_max, cruise, brake to rest.
+        d[0], acc[0] = (v0 - v_max) / a, -a
+        d[1], acc[1] = (x - d_stop) / v_max, 0.0
+        d[2], acc[2] = v_max / a, -a
+        return 3
+    v_peak_sq = a * x + 0.5 * v0 * v0  # accelerate to v_peak, then brake: covers exactly x
+    if v_peak_sq <= v_max * v_max:
+        v_peak = math.sqrt(v_peak_sq)
+        d[0], acc[0], d[1], acc[1] = (v_peak - v0) / a, a, v_peak / a, -a
+        return 2
+    d[0], acc[0] = (v_max - v0) / a, a
+    d[1] = (x - (v_max * v_max - v0 * v0) / (2.0 * a) - v_max * v_max / (2.0 * a)) / v_max
+    acc[1] = 0.0
+    d[2], acc[2] = v_max / a, -a
+    return 3
 
 
 def _phases(x: float, v0: float, v_max: float, a: float) -> list[tuple[float, float]]:
     """Time-optimal phases from (0, v0) to rest at x, for x >= 0 (mirror beforehand)."""
-    if v0 < 0.0:
-        # Moving away: stop first (covering v0^2 / 2a the wrong way), then rest-to-rest.
-        t = -v0 / a
-        return [(t, a), *_rest_to_rest(x + v0 * v0 / (2.0 * a), v_max, a)]
-    d_stop = v0 * v0 / (2.0 * a)
-    if d_stop >= x - 1e-12:
-        # Cannot stop before x: brake to rest (overshooting by d_stop - x), then come back.
-        back = _rest_to_rest(d_stop - x, v_max, a)
-        return [(v0 / a, -a), *((d, -acc) for d, acc in back)]
-    if v0 > v_max:
-        # Too fast for the limit: brake down to v_max, cruise, brake to rest.
-        t1 = (v0 - v_max) / a
-        cruise = (x - d_stop) / v_max
-        return [(t1, -a), (cruise, 0.0), (v_max / a, -a)]
-    v_peak_sq = a * x + 0.5 * v0 * v0  # accelerate to v_peak, then brake: covers exactly x
-    if v_peak_sq <= v_max * v_max:
-        v_peak = math.sqrt(v_peak_sq)
-        return [((v_peak - v0) / a, a), (v_peak / a, -a)]
-    t_acc = (v_max - v0) / a
-    cruise = (x - (v_max * v_max - v0 * v0) / (2.0 * a) - v_max * v_max / (2.0 * a)) / v_max
-    return [(t_acc, a), (cruise, 0.0), (v_max / a, -a)]
+    d, acc = np.empty(4), np.empty(4)
+    n = _phases_into(float(x), float(v0), float(v_max), float(a), d, acc)
+    return [(float(d[i]), float(acc[i])) for i in range(n)]
 
 
 def profile_1d(x0: float, v0: float, x_target: float, v_max: float, a_max: float) -> Profile1D:
@@ -155,6 +180,7 @@ def profile_1d(x0: float, v0: float, x_target: float, v_max: float, a_max: float
     return Profile1D(x0, v0, tuple((d, acc) for d, acc in phases if d > 0.0))
 
 
+@numba.njit(cache=True)
 def _rest_to_rest_time(x: float, v_max: float, a: float) -> float:
     if x <= 0.0:
         return 0.0
@@ -163,6 +189,7 @@ def _rest_to_rest_time(x: float, v_max: float, a: float) -> float:
     return x / v_max + v_max / a
 
 
+@numba.njit(cache=True)
 def _duration(x: float, v0: float, v_max: float, a: float) -> float:
     """Duration of `profile_1d(0, v0, x, v_max, a)` in closed form (the sync's hot call).
 
@@ -208,11 +235,13 @@ class Profile2D:
         return self.x.velocity(t), self.y.velocity(t)
 
 
+@numba.njit(cache=True)
 def _log_ratio(a: float, b: float) -> float:
     """log(a / b), kept finite for zero durations."""
     return math.log(max(a, 1e-12) / max(b, 1e-12))
 
 
+@numba.njit(cache=True)
 def _sync_alpha(
     dx: float,
     dy: float,
@@ -299,19 +328,32 @@ def profile_2d(
     )
 
 
-def _velocity_after(x: float, v0: float, v_max: float, a: float, t: float) -> tuple[float, float]:
+@numba.njit(cache=True)
+def _velocity_after(x, v0, v_max, a, t):
     """(velocity at t, total duration) of the 1D profile from (0, v0) to rest at x."""
     flip = x < 0.0 or (x == 0.0 and v0 < 0.0)
     if flip:
         x, v0 = -x, -v0
+    d, acc = np.empty(4), np.empty(4)
+    n = _phases_into(x, v0, v_max, a, d, acc)
     v, total = v0, 0.0
-    for dur, acc in _phases(x, v0, v_max, a):
+    for i in range(n):
         if t > 0.0:
-            h = dur if t > dur else t
-            v += acc * h
+            h = d[i] if t > d[i] else t
+            v += acc[i] * h
             t -= h
-        total += dur
+        total += d[i]
     return (-v if flip else v), total
+
+
+@numba.njit(cache=True)
+def _profile_after(dx, dy, v0x, v0y, v_max, a_max, dt, iterations):
+    """(vx, vy, duration): the synchronized profile's velocity after dt, and its length."""
+    alpha = _sync_alpha(dx, dy, v0x, v0y, v_max, a_max, iterations, 1e-5)
+    c, s = math.cos(alpha), math.sin(alpha)
+    vx, tx = _velocity_after(dx, v0x, v_max * c, a_max * c, dt)
+    vy, ty = _velocity_after(dy, v0y, v_max * s, a_max * s, dt)
+    return vx, vy, max(tx, ty)
 
 
 def next_velocity(
@@ -330,15 +372,22 @@ def next_velocity(
 
     Each axis keeps its share of v_max, but while one axis brakes down to its share and the other
     speeds up the two together can exceed v_max; the command is therefore capped at v_max (or,
-    for a robot still faster than that, at its speed less one frame of braking).
+    for a robot still faster than that, at its speed less one frame of braking). Compiled: the
+    navigator runs it for every robot every frame.
     """
-    dx, dy = target[0] - pos[0], target[1] - pos[1]
-    alpha = _sync_alpha(dx, dy, vel[0], vel[1], v_max, a_max, iterations, 1e-5)
-    c, s = math.cos(alpha), math.sin(alpha)
-    vx, tx = _velocity_after(dx, vel[0], v_max * c, a_max * c, dt)
-    vy, ty = _velocity_after(dy, vel[1], v_max * s, a_max * s, dt)
-    if max(tx, ty) <= dt:
+    vx, vy, duration = _profile_after(
+        float(target[0]) - float(pos[0]),
+        float(target[1]) - float(pos[1]),
+        float(vel[0]),
+        float(vel[1]),
+        float(v_max),
+        float(a_max),
+        float(dt),
+        int(iterations),
+    )
+    if duration <= dt:
         return 0.0, 0.0
+    # In Python: CPython's math.hypot rounds differently from the C library's (numba's).
     speed = math.hypot(vx, vy)
     cap = max(v_max, math.hypot(vel[0], vel[1]) - a_max * dt)
     if speed > cap:
@@ -346,12 +395,32 @@ def next_velocity(
     return vx, vy
 
 
+@numba.njit(cache=True)
+def _angular_velocity(err, omega, w_max, alpha_max, dt):
+    """`profile_1d(0, omega, err, w_max, alpha_max)`'s velocity after dt, or its last-frame
+    special case: the same phases (those of positive duration), without building them."""
+    flip = err < 0.0 or (err == 0.0 and omega < 0.0)
+    x, v = (-err, -omega) if flip else (err, omega)
+    d, acc = np.empty(4), np.empty(4)
+    n = _phases_into(x, v, w_max, alpha_max, d, acc)
+    total, t = 0.0, dt
+    for i in range(n):
+        if d[i] > 0.0:
+            total += d[i]
+            if t > 0.0:
+                h = d[i] if t > d[i] else t
+                v += acc[i] * h
+                t -= h
+    if total <= dt:
+        return 0.0 if abs(err) < 1e-3 else max(-w_max, min(w_max, err / dt))
+    return -v if flip else v
+
+
 def next_angular_velocity(
     heading: float, omega: float, target: float, w_max: float, alpha_max: float, dt: float
 ) -> float:
     """Angular velocity to command now, from the profile on the (wrapped) heading error."""
-    err = math.remainder(target - heading, 2.0 * math.pi)
-    prof = profile_1d(0.0, omega, err, w_max, alpha_max)
-    if prof.duration <= dt:
-        return 0.0 if abs(err) < 1e-3 else max(-w_max, min(w_max, err / dt))
-    return prof.velocity(dt)
+    if w_max <= 0.0 or alpha_max <= 0.0:
+        raise ValueError("v_max and a_max must be positive")
+    err = math.remainder(float(target) - float(heading), 2.0 * math.pi)
+    return _angular_velocity(err, float(omega), float(w_max), float(alpha_max), float(dt))

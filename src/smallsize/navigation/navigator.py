@@ -42,6 +42,7 @@ from smallsize.navigation.motion import (
 from smallsize.navigation.obstacles import ObstacleSet, box_from_rect, stadium
 from smallsize.navigation.rules import NavigationRules
 from smallsize.navigation.safety import SafetyParams, StaticObstacles, safety_search
+from smallsize.navigation.warmup import warm_up
 from smallsize.world.command import RobotCommand
 from smallsize.world.state import WorldState
 
@@ -155,6 +156,8 @@ class Navigator:
         self._setpoints: dict[int, tuple[float, float, float, float]] = {}
         self._static_for: FieldGeometry | None = None
         self._set_field(field)
+        # The compiled kernels load now (once per process), not in the first frame's budget.
+        warm_up(once=True)
 
     # ----- static parts of the field ------------------------------------------------------
 
@@ -265,9 +268,10 @@ class Navigator:
             exit_point = obs.nearest_free(starts[i], masks[i], prm.errt.goal_clearance)
             paths[active[i][0].robot_id] = np.stack([starts[i], exit_point])
             direct[i] = True
-        # ERRT for the blocked ones, all in lockstep.
+        lines = np.stack([starts, goals], axis=1)  # (n, 2, 2): one stack, not one per robot
         for i in np.flatnonzero(direct):
-            paths.setdefault(active[i][0].robot_id, np.stack([starts[i], goals[i]]))
+            paths.setdefault(active[i][0].robot_id, lines[i])
+        # ERRT for the blocked ones, all in lockstep.
         plans: dict[int, PlanResult] = {}
         blocked = np.flatnonzero(~direct)
         if len(blocked):
@@ -392,21 +396,22 @@ def _aim_point(path: np.ndarray, v_cap: float, a: float, corner_fraction: float)
     within the rest of the path; aiming that speed's braking distance beyond the waypoint makes
     the profile arrive there with about that speed.
     """
-    if len(path) < 2:
-        return (float(path[0, 0]), float(path[0, 1]))
-    wp = path[1]
-    if len(path) == 2:
-        return (float(wp[0]), float(wp[1]))
-    d1 = wp - path[0]
-    d2 = path[2] - wp
-    l1, l2 = math.hypot(d1[0], d1[1]), math.hypot(d2[0], d2[1])
+    pts = path.tolist()  # plain floats: cheaper than NumPy calls for a handful of vertices
+    if len(pts) < 2:
+        return (pts[0][0], pts[0][1])
+    (x0, y0), (wx, wy) = pts[0], pts[1]
+    if len(pts) == 2:
+        return (wx, wy)
+    d1x, d1y = wx - x0, wy - y0
+    d2x, d2y = pts[2][0] - wx, pts[2][1] - wy
+    l1, l2 = math.hypot(d1x, d1y), math.hypot(d2x, d2y)
     if l1 < 1e-6 or l2 < 1e-6:
-        return (float(wp[0]), float(wp[1]))
-    cos_turn = (d1[0] * d2[0] + d1[1] * d2[1]) / (l1 * l2)
+        return (wx, wy)
+    cos_turn = (d1x * d2x + d1y * d2y) / (l1 * l2)
     rest = float(np.hypot(*np.diff(path[1:], axis=0).T).sum())
     v = min(v_cap * corner_fraction * 0.5 * (1.0 + cos_turn), math.sqrt(2.0 * a * rest))
     extra = v * v / (2.0 * a)
-    return (float(wp[0] + d1[0] / l1 * extra), float(wp[1] + d1[1] / l1 * extra))
+    return (wx + d1x / l1 * extra, wy + d1y / l1 * extra)
 
 
 class _Frame:

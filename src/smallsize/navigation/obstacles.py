@@ -1,4 +1,4 @@
-"""Obstacles in configuration space, and the vectorized collision queries the planner runs on them.
+"""Obstacles in configuration space, and the compiled collision queries the planner runs on them.
 
 Every obstacle here is already grown by the moving robot's radius (and its margins), so the robot
 is a point: a path is free when its segments miss every obstacle. There are three primitives,
@@ -11,9 +11,10 @@ which cover everything the world and the rules put in the way:
 - keep-in half-planes n . p <= c: the field boundary, one's own half before a kick-off, the line
   behind the ball at a penalty.
 
-All queries are exact for these shapes (no sampling along segments) and work on whole arrays of
-segments at once with a handful of NumPy operations, whatever the number of obstacles: the planner
-checks a batch of extensions in one call. A segment that starts inside an obstacle may leave it:
+All queries are exact for these shapes (no sampling along segments) and take whole arrays of
+segments or points at once; their loops are numba kernels (cache=True: NumPy spent ~35 us per
+query on call overhead, for a few microseconds of arithmetic), and `ray_t` is also called
+directly by the planner's own kernels. A segment that starts inside an obstacle may leave it:
 that obstacle does not block it when the segment heads out (its direction within ~66 degrees of
 the way out, cos > `escape_cos`, as CMDragons' ERRT allowed), so a robot that finds itself inside
 a zone (pushed in, or a zone that appeared around it) can always get out.
@@ -23,9 +24,10 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
-__all__ = ["ESCAPE_COS", "ObstacleSet"]
+__all__ = ["ESCAPE_COS", "ObstacleSet", "ray_t"]
 
 Array = np.ndarray
 
@@ -45,6 +47,215 @@ _RING = (
     * np.stack([np.cos(_RING_ANGLES), np.sin(_RING_ANGLES)], axis=-1)[None, :, :]
 ).reshape(-1, 2)
 _FREE_EPS = 1e-4  # m, how far beyond a boundary a projected point is placed
+_PULL = np.linspace(0.0, 1.0, 33)  # fractions of the way to a ring point, nearest_free's pull-back
+
+
+@numba.njit(cache=True)
+def ray_t(ax, ay, bx, by, m, circles, boxes, planes, esc):
+    """The fraction of segment a->b travelled before it first touches an obstacle that the
+    mask row m (len(obstacles),) switches on: `ObstacleSet.ray_cast` for one segment, compiled
+    (the planner's kernels call it directly).
+
+    Exact for discs (the quadratic's entry root), boxes (slab clipping in the box's frame) and
+    half-planes (the exit parameter); a segment that starts inside an obstacle is not blocked by
+    it while it heads out (cos > esc with the way out).
+    """
+    C, R, H = circles.shape[0], boxes.shape[0], planes.shape[0]
+    dx, dy = bx - ax, by - ay
+    dd = dx * dx + dy * dy + 1e-18
+    sdd = math.sqrt(dd)
+    best = math.inf
+    for i in range(C):
+        if not m[i]:
+            continue
+        px, py, r = circles[i, 0], circles[i, 1], circles[i, 2]
+        ex, ey = ax - px, ay - py
+        s = -(ex * dx + ey * dy)  # (p - a).d
+        c0 = ex * ex + ey * ey - r * r  # < 0 inside
+        disc = s * s - dd * c0
+        if disc < 0.0:
+            continue  # the line misses the circle
+        sq = math.sqrt(disc)
+        if s + sq <= 0.0:
+            continue  # the circle lies behind the origin
+        if c0 < 0.0 and -s > esc * math.sqrt(max(c0 + r * r, 0.0) * dd):
+            continue  # leaving the disc it starts in
+        t = max(s - sq, 0.0) / dd
+        if t < best:
+            best = t
+    for j in range(R):
+        if not m[C + j]:
+            continue
+        cx, cy, ux, uy = boxes[j, 0], boxes[j, 1], boxes[j, 2], boxes[j, 3]
+        hu, hv = boxes[j, 4], boxes[j, 5]
+        ex, ey = ax - cx, ay - cy
+        au = ex * ux + ey * uy  # the origin in the box's frame (v = perp(u))
+        av = -ex * uy + ey * ux
+        du = dx * ux + dy * uy
+        dv = -dx * uy + dy * ux
+        if du == 0.0:
+            du = 1e-300  # parallel to a side: the slab is all or nothing
+        if dv == 0.0:
+            dv = 1e-300
+        t1, t2 = (-hu - au) / du, (hu - au) / du
+        lo_u, hi_u = min(t1, t2), max(t1, t2)
+        t1, t2 = (-hv - av) / dv, (hv - av) / dv
+        lo_v, hi_v = min(t1, t2), max(t1, t2)
+        enter = max(lo_u, lo_v)
+        leave = min(hi_u, hi_v)
+        if enter > leave or leave < 0.0:
+            continue
+        if enter < 0.0 and leave > 0.0:
+            # Inside: the way out is the nearest face's outward normal.
+            if hu - abs(au) <= hv - abs(av):
+                out_dir = math.copysign(1.0, au) * du if au != 0.0 else 0.0
+            else:
+                out_dir = math.copysign(1.0, av) * dv if av != 0.0 else 0.0
+            if out_dir > esc * sdd:
+                continue
+        t = max(enter, 0.0)
+        if t < best:
+            best = t
+    for h in range(H):
+        if not m[C + R + h]:
+            continue
+        nx, ny = planes[h, 0], planes[h, 1]
+        slack = planes[h, 2] - (nx * ax + ny * ay)  # >= 0 on the allowed side
+        nd = nx * dx + ny * dy  # > 0 heads for the boundary
+        if slack < -1e-9:
+            if -nd > esc * sdd:
+                continue  # outside, heading back in
+            t = 0.0
+        else:
+            # The exit parameter slack / nd as a rate, so that no division meets a zero.
+            rate = nd / max(slack, 1e-12)
+            t = 1.0 / max(rate, 1e-300)
+        if t < best:
+            best = t
+    return best
+
+
+@numba.njit(cache=True)
+def _ray_cast_kernel(a, b, masks, rows, circles, boxes, planes, esc, out):
+    """out[k]: `ray_t` of segment k, masked by masks[rows[k]]."""
+    for k in range(a.shape[0]):
+        out[k] = ray_t(
+            a[k, 0], a[k, 1], b[k, 0], b[k, 1], masks[rows[k]], circles, boxes, planes, esc
+        )
+
+
+@numba.njit(cache=True)
+def _point_free(x, y, m, circles, boxes, planes):
+    """Point (x, y) is outside every obstacle that mask row m switches on (boundaries free)."""
+    C, R = circles.shape[0], boxes.shape[0]
+    for i in range(C):
+        if m[i]:
+            dx, dy, r = x - circles[i, 0], y - circles[i, 1], circles[i, 2]
+            if dx * dx + dy * dy - r * r < -1e-12:
+                return False
+    for j in range(R):
+        if m[C + j]:
+            ex, ey, ux, uy = x - boxes[j, 0], y - boxes[j, 1], boxes[j, 2], boxes[j, 3]
+            if (
+                abs(ex * ux + ey * uy) < boxes[j, 4] - 1e-9
+                and abs(-ex * uy + ey * ux) < boxes[j, 5] - 1e-9
+            ):
+                return False
+    for h in range(planes.shape[0]):
+        if m[C + R + h] and planes[h, 2] - (planes[h, 0] * x + planes[h, 1] * y) < -1e-9:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _points_free_kernel(p, masks, rows, circles, boxes, planes, out):
+    for k in range(p.shape[0]):
+        out[k] = _point_free(p[k, 0], p[k, 1], masks[rows[k]], circles, boxes, planes)
+
+
+@numba.njit(cache=True)
+def _nearest_free_kernel(px, py, m, circles, boxes, planes, clearance, ring, pull):
+    """`ObstacleSet.nearest_free` for one point under mask row m: (x, y).
+
+    Candidates in order (the first nearest free one wins): the projections onto each
+    containing disc, onto each containing box's four sides, past each half-plane (and past all
+    of them at once, for a corner); else p itself if free; else the nearest free ring point,
+    pulled back toward p along `pull` (fractions from 0 to 1) as far as it stays free.
+    """
+    C, R, H = circles.shape[0], boxes.shape[0], planes.shape[0]
+    best, bx, by = math.inf, px, py
+    have = False  # any candidate at all (free or not)
+    for i in range(C):
+        if not m[i]:
+            continue
+        cx, cy, r = circles[i, 0], circles[i, 1], circles[i, 2]
+        dx, dy = px - cx, py - cy
+        if dx * dx + dy * dy - r * r < 0.0:
+            have = True
+            n = math.hypot(dx, dy)
+            ux, uy = (dx / n, dy / n) if n > 1e-9 else (1.0, 0.0)
+            x, y = cx + ux * (r + clearance), cy + uy * (r + clearance)
+            d2 = (x - px) ** 2 + (y - py) ** 2
+            if d2 < best and _point_free(x, y, m, circles, boxes, planes):
+                best, bx, by = d2, x, y
+    # Each containing box's sides: +u for all boxes, then -u, +v, -v (v = perp(u)).
+    for side in range(4):
+        for j in range(R):
+            if not m[C + j]:
+                continue
+            cx, cy, ux, uy = boxes[j, 0], boxes[j, 1], boxes[j, 2], boxes[j, 3]
+            du = (px - cx) * ux + (py - cy) * uy
+            dv = -(px - cx) * uy + (py - cy) * ux
+            if not (abs(du) < boxes[j, 4] and abs(dv) < boxes[j, 5]):
+                continue
+            have = True
+            hu, hv = boxes[j, 4] + clearance, boxes[j, 5] + clearance
+            if side < 2:  # on the line through p along u
+                s = hu if side == 0 else -hu
+                x, y = cx - dv * uy + s * ux, cy + dv * ux + s * uy
+            else:  # on the line through p along v
+                s = hv if side == 2 else -hv
+                x, y = cx + du * ux - s * uy, cy + du * uy + s * ux
+            d2 = (x - px) ** 2 + (y - py) ** 2
+            if d2 < best and _point_free(x, y, m, circles, boxes, planes):
+                best, bx, by = d2, x, y
+    outside = False
+    for h in range(H):
+        if m[C + R + h] and planes[h, 0] * px + planes[h, 1] * py - planes[h, 2] > 0.0:
+            outside = True
+    if outside:
+        have = True
+        sx, sy = 0.0, 0.0
+        for h in range(H):
+            over = planes[h, 0] * px + planes[h, 1] * py - planes[h, 2] if m[C + R + h] else 0.0
+            over = max(over, 0.0)
+            x, y = px - (over + clearance) * planes[h, 0], py - (over + clearance) * planes[h, 1]
+            d2 = (x - px) ** 2 + (y - py) ** 2
+            if d2 < best and _point_free(x, y, m, circles, boxes, planes):
+                best, bx, by = d2, x, y
+            sx += (over + _FREE_EPS) * planes[h, 0]
+            sy += (over + _FREE_EPS) * planes[h, 1]
+        x, y = px - sx, py - sy
+        d2 = (x - px) ** 2 + (y - py) ** 2
+        if d2 < best and _point_free(x, y, m, circles, boxes, planes):
+            best, bx, by = d2, x, y
+    if have and best < math.inf:
+        return bx, by
+    if _point_free(px, py, m, circles, boxes, planes):
+        return px, py
+    for k in range(ring.shape[0]):
+        x, y = px + ring[k, 0], py + ring[k, 1]
+        d2 = (x - px) ** 2 + (y - py) ** 2
+        if d2 < best and _point_free(x, y, m, circles, boxes, planes):
+            best, bx, by = d2, x, y
+    if best == math.inf:
+        return px, py  # a world that is all obstacle
+    # Pull back toward p along the line: the ring is coarse.
+    for f in pull:
+        x, y = px + f * (bx - px), py + f * (by - py)
+        if _point_free(x, y, m, circles, boxes, planes):
+            return x, y
+    return px, py
 
 
 def box_from_rect(x_min: float, x_max: float, y_min: float, y_max: float, grow: float = 0.0):
@@ -89,13 +300,8 @@ class ObstacleSet:
         "bounds",
         "labels",
         "escape_cos",
-        "_r2",
-        "_h",
         "_R",
-        "_c",
-        "_Xa",
-        "_Xd",
-        "_k",
+        "_all",
     )
 
     def __init__(
@@ -110,38 +316,16 @@ class ObstacleSet:
         self.circles = _EMPTY3 if circles is None else np.asarray(circles, dtype=np.float64)
         self.boxes = _EMPTY6 if boxes is None else np.asarray(boxes, dtype=np.float64)
         self.halfplanes = _EMPTY3 if halfplanes is None else np.asarray(halfplanes, np.float64)
-        self.circles = self.circles.reshape(-1, 3)
-        self.boxes = self.boxes.reshape(-1, 6)
-        self.halfplanes = self.halfplanes.reshape(-1, 3)
+        # Contiguous float64: what the compiled ray cast takes without copying.
+        self.circles = np.ascontiguousarray(self.circles.reshape(-1, 3))
+        self.boxes = np.ascontiguousarray(self.boxes.reshape(-1, 6))
+        self.halfplanes = np.ascontiguousarray(self.halfplanes.reshape(-1, 3))
         self.bounds = tuple(float(v) for v in bounds)
         self.labels = tuple(labels)
         self.escape_cos = float(escape_cos)
-        c, b, h = self.circles, self.boxes, self.halfplanes
-        C, R, H = len(c), len(b), len(h)
+        C, R, H = len(self.circles), len(self.boxes), len(self.halfplanes)
         self._R = R
-        self._r2 = c[:, 2] * c[:, 2]
-        self._h = np.concatenate([b[:, 4], b[:, 5]])  # (2R,) half-lengths along u, then v
-        self._c = h[:, 2]
-        # What a segment query multiplies by, for all obstacles in one matrix product each:
-        # d @ Xd gives d.p (discs), d's coordinates along each box's u and v = perp(u) (boxes),
-        # n.d (half-planes); a @ Xa + k gives |a - p|^2 - r^2 - |a|^2 (discs), a's coordinates
-        # in each box's frame (boxes) and c - n.a (half-planes).
-        Xd = np.empty((2, C + 2 * R + H))
-        Xd[:, :C] = c[:, :2].T
-        Xd[0, C : C + R] = b[:, 2]
-        Xd[1, C : C + R] = b[:, 3]
-        Xd[0, C + R : C + 2 * R] = -b[:, 3]
-        Xd[1, C + R : C + 2 * R] = b[:, 2]
-        Xd[:, C + 2 * R :] = h[:, :2].T
-        Xa = Xd.copy()
-        Xa[:, :C] *= -2.0
-        Xa[:, C + 2 * R :] *= -1.0
-        k = np.empty(C + 2 * R + H)
-        k[:C] = c[:, 0] * c[:, 0] + c[:, 1] * c[:, 1] - self._r2
-        k[C : C + R] = -(b[:, 0] * b[:, 2] + b[:, 1] * b[:, 3])
-        k[C + R : C + 2 * R] = b[:, 0] * b[:, 3] - b[:, 1] * b[:, 2]
-        k[C + 2 * R :] = self._c
-        self._Xa, self._Xd, self._k = Xa, Xd, k
+        self._all = np.ones((1, C + R + H), dtype=np.bool_)  # the mask row of "no mask"
 
     def __len__(self) -> int:
         return len(self.circles) + len(self.boxes) + len(self.halfplanes)
@@ -160,23 +344,15 @@ class ObstacleSet:
         Boundaries count as free, so a point placed on a boundary by `nearest_free` is usable.
         mask: optional (P, len(self)) bool, which obstacles count for each point.
         """
-        p = np.asarray(p, dtype=np.float64).reshape(-1, 2)
-        g = p @ self._Xa + self._k
-        C, R = len(self._r2), self._R
-        parts = []
-        if C:
-            parts.append(g[:, :C] + (p[:, 0] * p[:, 0] + p[:, 1] * p[:, 1])[:, None] < -1e-12)
-        if R:
-            inside = np.abs(g[:, C : C + 2 * R]) < self._h - 1e-9
-            parts.append(inside[:, :R] & inside[:, R:])
-        if len(self._c):
-            parts.append(g[:, C + 2 * R :] < -1e-9)
-        if not parts:
-            return np.ones(len(p), dtype=bool)
-        hit = parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
-        if mask is not None:
-            hit &= mask
-        return ~hit.any(axis=1)
+        p = np.ascontiguousarray(p, dtype=np.float64).reshape(-1, 2)
+        if mask is None:
+            masks, rows = self._all, np.zeros(len(p), dtype=np.int64)
+        else:
+            masks = np.ascontiguousarray(mask, dtype=np.bool_).reshape(len(p), len(self))
+            rows = np.arange(len(p), dtype=np.int64)
+        out = np.empty(len(p), dtype=np.bool_)
+        _points_free_kernel(p, masks, rows, self.circles, self.boxes, self.halfplanes, out)
+        return out
 
     def subset(self, keep: Array) -> ObstacleSet:
         """The obstacles where keep (len(self),) is True, as a set of their own."""
@@ -231,69 +407,19 @@ class ObstacleSet:
         goal right on a boundary can only be approached from outside; a little room helps).
         """
         p = np.asarray(p, dtype=np.float64).reshape(2)
-        g = p @ self._Xa + self._k
-        C, R = len(self._r2), self._R
-        if mask is not None:
-            mask = np.asarray(mask, dtype=bool)
-            mc, mb, mh = mask[:C], mask[C : C + R], mask[C + R :]
-        else:
-            mc = mb = mh = True
-
-        def free(pts):
-            m = None if mask is None else np.broadcast_to(mask, (len(pts), len(mask)))
-            return self.points_free(pts, m)
-
-        cands = []
-        if C:
-            inside = (g[:C] + (p[0] * p[0] + p[1] * p[1]) < 0.0) & mc
-            if inside.any():
-                c = self.circles[inside]
-                d = p - c[:, :2]
-                n = np.hypot(d[:, 0], d[:, 1])
-                ok = n > 1e-9
-                dirs = np.where(ok[:, None], d / np.where(ok, n, 1.0)[:, None], [1.0, 0.0])
-                cands.append(c[:, :2] + dirs * (c[:, 2:3] + clearance))
-        if R:
-            w = g[C : C + 2 * R]
-            inside = (np.abs(w[:R]) < self._h[:R]) & (np.abs(w[R:]) < self._h[R:]) & mb
-            if inside.any():
-                b = self.boxes[inside]
-                u, v = b[:, 2:4], np.stack([-b[:, 3], b[:, 2]], axis=1)
-                du, dv = w[:R][inside], w[R:][inside]
-                hu, hv = b[:, 4:5] + clearance, b[:, 5:6] + clearance
-                cu = b[:, :2] + dv[:, None] * v
-                cv = b[:, :2] + du[:, None] * u
-                cands += [cu + hu * u, cu - hu * u, cv + hv * v, cv - hv * v]
-        if len(self._c):
-            over = np.where(mh, -g[C + 2 * R :], 0.0)
-            if (over > 0.0).any():
-                h = self.halfplanes
-                cands.append(p - (np.maximum(over, 0.0) + clearance)[:, None] * h[:, :2])
-                # Outside two half-planes at once (a corner): both projections together.
-                cands.append(
-                    p - ((np.maximum(over, 0.0) + _FREE_EPS)[:, None] * h[:, :2]).sum(0)[None]
-                )
-        if cands:
-            pts = np.concatenate(cands)
-            ok = free(pts)
-            if ok.any():
-                pts = pts[ok]
-                d2 = ((pts - p) ** 2).sum(axis=1)
-                return pts[int(np.argmin(d2))].copy()
-        if free(p[None])[0]:
-            return p.copy()
-        pts = p + _RING
-        ok = free(pts)
-        if not ok.any():
-            return p.copy()
-        pts = pts[ok]
-        d2 = ((pts - p) ** 2).sum(axis=1)
-        best = pts[int(np.argmin(d2))]
-        # Pull back toward p along the line: the ring is coarse.
-        fr = np.linspace(0.0, 1.0, 33)[:, None]
-        line = p + fr * (best - p)
-        ok = free(line)
-        return line[int(np.argmax(ok))].copy()
+        m = self._all[0] if mask is None else np.ascontiguousarray(mask, dtype=np.bool_)
+        x, y = _nearest_free_kernel(
+            float(p[0]),
+            float(p[1]),
+            m.reshape(len(self)),
+            self.circles,
+            self.boxes,
+            self.halfplanes,
+            float(clearance),
+            _RING,
+            _PULL,
+        )
+        return np.array([x, y])
 
     # ----- segments -----------------------------------------------------------------------
 
@@ -304,74 +430,34 @@ class ObstacleSet:
         each segment (the navigator checks several robots' segments against one team-wide set).
         A value >= 1 (up to inf) means the whole segment is free; 0 means blocked at the start
         (inside an obstacle that it does not leave). The distance to the first contact is
-        t * |b - a|. This is the planner's hot loop: two small matrix products cover
-        every obstacle, then a few element-wise operations per primitive kind.
+        t * |b - a|.
         """
-        if a.ndim == 1:
-            a = a.reshape(1, 2)
-        if b.ndim == 1:
-            b = b.reshape(1, 2)
-        d = b - a
-        ax, ay, dx, dy = a[:, 0], a[:, 1], d[:, 0], d[:, 1]
-        dd = (dx * dx + dy * dy + 1e-18)[:, None]
-        g0 = a @ self._Xa + self._k  # (B, M): origins against every obstacle (see __init__)
-        g1 = d @ self._Xd  # (B, M): directions against every obstacle
-        C, R, H = len(self._r2), self._R, len(self._c)
-        esc = self.escape_cos
-        ts = []
-        if C:
-            s = g1[:, :C] - (ax * dx + ay * dy)[:, None]  # (p - a).d
-            c0 = g0[:, :C] + (ax * ax + ay * ay)[:, None]  # |a - p|^2 - r^2: < 0 inside
-            disc = s * s - dd * c0  # >= 0: the line meets the circle
-            sq = np.sqrt(np.maximum(disc, 0.0))
-            tc = np.maximum(s - sq, 0.0) / dd  # entry parameter; 0 from inside
-            tc[(disc < 0.0) | (s + sq <= 0.0)] = np.inf  # misses, or lies behind the origin
-            inside = c0 < 0.0
-            if inside.any():
-                # Leaving is allowed: the direction points away from the centre (cos > escape).
-                leaving = inside & (-s > esc * np.sqrt(np.maximum(c0 + self._r2, 0.0) * dd))
-                tc[leaving] = np.inf
-            ts.append(tc)
-        if R:
-            aw = g0[:, C : C + 2 * R]  # origins in each box's frame: u columns, then v columns
-            dw = g1[:, C : C + 2 * R]
-            dw[dw == 0.0] = 1e-300  # parallel to a side: the slab is all or nothing
-            t1 = (-self._h - aw) / dw
-            t2 = (self._h - aw) / dw
-            lo = np.minimum(t1, t2)
-            hi = np.maximum(t1, t2)
-            enter = np.maximum(lo[:, :R], lo[:, R:])
-            leave = np.minimum(hi[:, :R], hi[:, R:])
-            tb = np.maximum(enter, 0.0)
-            tb[(enter > leave) | (leave < 0.0)] = np.inf
-            inside = (enter < 0.0) & (leave > 0.0)
-            if inside.any():
-                # The way out is the nearest face's outward normal.
-                gap = self._h - np.abs(aw)
-                out = np.where(
-                    gap[:, :R] <= gap[:, R:],
-                    np.sign(aw[:, :R]) * dw[:, :R],
-                    np.sign(aw[:, R:]) * dw[:, R:],
-                )
-                tb[inside & (out > esc * np.sqrt(dd))] = np.inf
-            ts.append(tb)
-        if H:
-            slack = g0[:, C + 2 * R :]  # c - n.a: >= 0 on the allowed side
-            nd = g1[:, C + 2 * R :]  # n.d: > 0 heads for the boundary
-            # Exit parameter slack / nd as a rate, so that no division meets a zero.
-            rate = nd / np.maximum(slack, 1e-12)
-            th = 1.0 / np.maximum(rate, 1e-300)
-            outside = slack < -1e-9
-            if outside.any():
-                th[outside] = 0.0
-                th[outside & (-nd > esc * np.sqrt(dd))] = np.inf
-            ts.append(th)
-        if not ts:
-            return np.full(len(a), np.inf)
-        t_all = ts[0] if len(ts) == 1 else np.concatenate(ts, axis=1)
-        if mask is not None:
-            t_all[~mask] = np.inf
-        return t_all.min(axis=1)
+        a = np.asarray(a, dtype=np.float64).reshape(-1, 2)
+        b = np.asarray(b, dtype=np.float64).reshape(-1, 2)
+        if mask is None:
+            return self.ray_cast_rows(a, b, self._all, np.zeros(len(a), dtype=np.int64))
+        mask = np.asarray(mask, dtype=np.bool_).reshape(len(a), len(self))
+        return self.ray_cast_rows(a, b, mask, np.arange(len(a), dtype=np.int64))
+
+    def ray_cast_rows(self, a: Array, b: Array, masks: Array, rows: Array) -> Array:
+        """`ray_cast` with segment k masked by masks[rows[k]]: the planner's hot loop.
+
+        masks: (n, len(self)) bool, one row per robot; rows: (B,) int64. Sharing the robots'
+        rows spares building a (B, len(self)) mask for every query. a, b: (B, 2) float64.
+        """
+        out = np.empty(len(a))
+        _ray_cast_kernel(
+            np.ascontiguousarray(a, dtype=np.float64),
+            np.ascontiguousarray(b, dtype=np.float64),
+            np.ascontiguousarray(masks, dtype=np.bool_),
+            np.ascontiguousarray(rows, dtype=np.int64),
+            self.circles,
+            self.boxes,
+            self.halfplanes,
+            self.escape_cos,
+            out,
+        )
+        return out
 
     def segments_free(self, a: Array, b: Array) -> Array:
         """(B,) True where the segment a->b (rows of (B, 2)) touches no obstacle."""

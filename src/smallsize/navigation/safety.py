@@ -15,7 +15,7 @@ taken as linear, and the closest approach on each such piece is computed exactly
 linearization is below a * h^2 / 8: 1.7 mm at 12 m/s^2 relative acceleration and h = 1/30 s).
 
 Robots are processed in priority order. If all desired commands are safe together, they are kept
-(one vectorized check for the whole team). Otherwise, going down the priority list, each robot's
+(one check for the whole team). Otherwise, going down the priority list, each robot's
 desired command is checked against the robots already processed (with their final commands) and
 those still to come (with their braking trajectories: whatever they are given later, braking is
 what the check of their own turn falls back to). An unsafe command is replaced by the safe one
@@ -25,8 +25,10 @@ braking); when none is safe, the one that keeps the largest clearance is taken.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 __all__ = ["SafetyParams", "SafetyResult", "StaticObstacles", "safety_search"]
@@ -69,77 +71,180 @@ class SafetyResult:
     clearance: np.ndarray  # (n,) m, smallest gap beyond the margin on the chosen trajectory
 
 
-def _trajectories(p, v, c, brake, dt, times):
-    """Positions at `times` for commands c (N, 2): frame ramp, brake to rest, stand.
+# The search's inner loops run compiled: sampled trajectories, their gaps to walls and goals, and
+# closest approaches between pairs. In NumPy most of the search's time went to call overhead on
+# these small arrays (11 robots, ~16 samples, ~50 candidates).
 
-    Returns (X, Y, t_stop): (N, K) coordinates and (N,) the time each robot comes to rest.
+
+@numba.njit(cache=True)
+def _trajectory_row(px, py, vx, vy, cx, cy, brake, dt, times, X, Y):
+    """One robot's positions at `times` into X, Y (frame ramp, brake to rest, stand); returns
+    the time it comes to rest.
+
+    x(t) = p + v t1 + (c - v) t1^2 / (2 dt) + c_hat * (|c| tau - b tau^2 / 2), with t1 the time
+    spent in the frame's ramp and tau the time spent braking.
     """
-    t1 = np.minimum(times, dt)  # (K,) time spent in the frame's ramp
-    t1h = 0.5 * t1 * t1 / dt
-    speed = np.hypot(c[:, 0], c[:, 1])
-    tb = speed / brake  # braking duration
-    tau = np.clip(times[None, :] - dt, 0.0, tb[:, None])  # (N, K) time spent braking
-    brake_term = tau - (0.5 * brake / np.maximum(speed, 1e-12))[:, None] * tau * tau
-    # x(t) = p + v t1 + (c - v) t1^2 / (2 dt) + c_hat * (|c| tau - b tau^2 / 2)
-    X = p[:, 0:1] + v[:, 0:1] * t1 + (c[:, 0:1] - v[:, 0:1]) * t1h + c[:, 0:1] * brake_term
-    Y = p[:, 1:2] + v[:, 1:2] * t1 + (c[:, 1:2] - v[:, 1:2]) * t1h + c[:, 1:2] * brake_term
-    return X, Y, dt + tb
+    speed = math.hypot(cx, cy)
+    tb = speed / brake
+    k_brake = 0.5 * brake / max(speed, 1e-12)
+    for k in range(times.shape[0]):
+        t = times[k]
+        t1 = min(t, dt)
+        t1h = 0.5 * t1 * t1 / dt
+        tau = min(max(t - dt, 0.0), tb)
+        bt = tau - k_brake * tau * tau
+        X[k] = px + vx * t1 + (cx - vx) * t1h + cx * bt
+        Y[k] = py + vy * t1 + (cy - vy) * t1h + cy * bt
+    return dt + tb
 
 
-def _closest(rx: np.ndarray, ry: np.ndarray) -> np.ndarray:
-    """Closest approach to 0 of piecewise-linear relative motion, per row: (P, K) -> (P,)."""
-    x0, y0 = rx[:, :-1], ry[:, :-1]
-    ex, ey = rx[:, 1:] - x0, ry[:, 1:] - y0
-    s = -(x0 * ex + y0 * ey) / np.maximum(ex * ex + ey * ey, 1e-18)
-    np.clip(s, 0.0, 1.0, out=s)
-    qx = x0 + s * ex
-    qy = y0 + s * ey
-    return np.sqrt((qx * qx + qy * qy).min(axis=1))
-
-
-def _closest_live(rx, ry, live):
-    """As `_closest`, only over the pieces where live (P, K-1) is True."""
-    x0, y0 = rx[:, :-1], ry[:, :-1]
-    ex, ey = rx[:, 1:] - x0, ry[:, 1:] - y0
-    s = -(x0 * ex + y0 * ey) / np.maximum(ex * ex + ey * ey, 1e-18)
-    np.clip(s, 0.0, 1.0, out=s)
-    qx = x0 + s * ex
-    qy = y0 + s * ey
-    d2 = qx * qx + qy * qy
-    d2[~live] = np.inf
-    return np.sqrt(d2.min(axis=1))
-
-
-def _static_clearance(X, Y, static: StaticObstacles | None, start_ok: np.ndarray):
-    """(N,) smallest distance (m, negative = violation) of each trajectory to walls and goals.
-
-    Robots already outside the allowed region at t = 0 (start_ok False) are not held to it: they
-    cannot be, and driving back in is what the planner does.
-    """
-    if static is None:
-        return np.full(len(X), np.inf)
-    x0, x1, y0, y1 = static.keep_in
-    gap = np.minimum(
-        np.minimum(X.min(axis=1) - x0, x1 - X.max(axis=1)),
-        np.minimum(Y.min(axis=1) - y0, y1 - Y.max(axis=1)),
-    )
-    b = static.boxes
-    if len(b):
-        # Only trajectories whose bounding box meets a box need the exact test.
-        xlo, xhi, ylo, yhi = X.min(axis=1), X.max(axis=1), Y.min(axis=1), Y.max(axis=1)
-        near = (
-            (xlo[:, None] <= b[:, 1])
-            & (xhi[:, None] >= b[:, 0])
-            & (ylo[:, None] <= b[:, 3])
-            & (yhi[:, None] >= b[:, 2])
+@numba.njit(cache=True)
+def _trajectories_into(p, v, c, brake, dt, times, X, Y, t_stop):
+    for i in range(c.shape[0]):
+        t_stop[i] = _trajectory_row(
+            p[i, 0], p[i, 1], v[i, 0], v[i, 1], c[i, 0], c[i, 1], brake[i], dt, times, X[i], Y[i]
         )
-        for i, k in zip(*np.nonzero(near), strict=True):
-            dx = np.minimum(X[i] - b[k, 0], b[k, 1] - X[i])
-            dy = np.minimum(Y[i] - b[k, 2], b[k, 3] - Y[i])
-            depth = np.minimum(dx, dy).max()
-            if depth > 0.0:
-                gap[i] = min(gap[i], -depth)
-    return np.where(start_ok, gap, np.inf)
+
+
+def _trajectories(p, v, c, brake, dt, times):
+    """Positions at `times` for commands c (N, 2): (X, Y, t_stop), (N, K) coordinates and (N,)
+    the time each robot comes to rest."""
+    n = len(c)
+    X, Y, t_stop = np.empty((n, len(times))), np.empty((n, len(times))), np.empty(n)
+    _trajectories_into(
+        np.ascontiguousarray(p, dtype=np.float64).reshape(n, 2),
+        np.ascontiguousarray(v, dtype=np.float64).reshape(n, 2),
+        np.ascontiguousarray(c, dtype=np.float64).reshape(n, 2),
+        np.ascontiguousarray(brake, dtype=np.float64).reshape(n),
+        dt,
+        times,
+        X,
+        Y,
+        t_stop,
+    )
+    return X, Y, t_stop
+
+
+@numba.njit(cache=True)
+def _static_gap(X, Y, keep_in, boxes):
+    """Smallest distance (m, negative = violation) of one sampled trajectory to walls and goals:
+    keep_in (x_min, x_max, y_min, y_max), boxes (k, 4) to stay out of."""
+    x0, x1, y0, y1 = keep_in[0], keep_in[1], keep_in[2], keep_in[3]
+    gap = math.inf
+    for k in range(X.shape[0]):
+        gap = min(gap, X[k] - x0, x1 - X[k], Y[k] - y0, y1 - Y[k])
+    for j in range(boxes.shape[0]):
+        depth = -math.inf  # how deep its deepest sample gets into the box; <= 0: never inside
+        for k in range(X.shape[0]):
+            dx = min(X[k] - boxes[j, 0], boxes[j, 1] - X[k])
+            dy = min(Y[k] - boxes[j, 2], boxes[j, 3] - Y[k])
+            depth = max(depth, min(dx, dy))
+        if depth > 0.0:
+            gap = min(gap, -depth)
+    return gap
+
+
+@numba.njit(cache=True)
+def _closest(X1, Y1, X2, Y2, times, t_live):
+    """Closest approach of two sampled trajectories, their relative motion linear between
+    samples, over the pieces that start at or before t_live (inf: all; none: inf)."""
+    best = math.inf
+    for k in range(X1.shape[0] - 1):
+        if times[k] > t_live:
+            break
+        x0, y0 = X1[k] - X2[k], Y1[k] - Y2[k]
+        ex, ey = (X1[k + 1] - X2[k + 1]) - x0, (Y1[k + 1] - Y2[k + 1]) - y0
+        s = -(x0 * ex + y0 * ey) / max(ex * ex + ey * ey, 1e-18)
+        s = min(max(s, 0.0), 1.0)
+        qx, qy = x0 + s * ex, y0 + s * ey
+        best = min(best, qx * qx + qy * qy)
+    return math.sqrt(best)
+
+
+@numba.njit(cache=True)
+def _team_gaps(pos, X, Y, t_stop, times, keep_in, boxes, OX, OY, orad, near_o, near_p, radius, m):
+    """Gaps (beyond the margin m) of our robots' trajectories X, Y (n, K) from pos (n, 2):
+    start_ok (n,) where the robot starts within the walls and outside the goals (a robot that
+    does not is not held to them: driving back in is the planner's job), solo (n,) to walls and
+    opponents, gaps (n,) with teammates too, gap_dd (n, n) between teammates within reach (inf
+    elsewhere). Opponents count until our robot stands."""
+    n = X.shape[0]
+    start_ok = np.empty(n, dtype=np.bool_)
+    solo = np.full(n, math.inf)
+    for i in range(n):
+        start_ok[i] = _static_gap(pos[i, 0:1], pos[i, 1:2], keep_in, boxes) >= 0.0
+        if start_ok[i]:
+            solo[i] = _static_gap(X[i], Y[i], keep_in, boxes)
+        for j in range(OX.shape[0]):
+            if near_o[i, j]:
+                d = _closest(X[i], Y[i], OX[j], OY[j], times, t_stop[i])
+                solo[i] = min(solo[i], d - (radius[i] + orad[j] + m))
+    gaps = solo.copy()
+    gap_dd = np.full((n, n), math.inf)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if near_p[i, j]:
+                d = _closest(X[i], Y[i], X[j], Y[j], times, math.inf) - (radius[i] + radius[j] + m)
+                gap_dd[i, j] = gap_dd[j, i] = d
+                gaps[i] = min(gaps[i], d)
+                gaps[j] = min(gaps[j], d)
+    return start_ok, solo, gaps, gap_dd
+
+
+@numba.njit(cache=True)
+def _pair_gaps(X, Y, CX, CY, times, pairs, radius, m):
+    """(n, n) gap of trajectory X[i] to CX[j] where pairs[i, j], inf elsewhere."""
+    n = X.shape[0]
+    out = np.full((n, n), math.inf)
+    for i in range(n):
+        for j in range(n):
+            if pairs[i, j]:
+                d = _closest(X[i], Y[i], CX[j], CY[j], times, math.inf)
+                out[i, j] = d - (radius[i] + radius[j] + m)
+    return out
+
+
+@numba.njit(cache=True)
+def _candidate_gaps(
+    me,
+    p,
+    v,
+    cands,
+    brake,
+    dt,
+    times,
+    start_ok,
+    keep_in,
+    boxes,
+    CX,
+    CY,
+    mates,
+    radius,
+    OX,
+    OY,
+    orad,
+    opps,
+    m,
+):
+    """(N,) smallest gap beyond the margin m of robot `me`'s candidate commands cands (N, 2):
+    to walls and goals, to teammates `mates` on their current trajectories CX, CY, and to
+    opponents `opps` until the candidate stands."""
+    K = times.shape[0]
+    X, Y = np.empty(K), np.empty(K)
+    out = np.empty(cands.shape[0])
+    for c in range(cands.shape[0]):
+        t_stop = _trajectory_row(
+            p[0], p[1], v[0], v[1], cands[c, 0], cands[c, 1], brake, dt, times, X, Y
+        )
+        gap = _static_gap(X, Y, keep_in, boxes) if start_ok else math.inf
+        for j in mates:
+            d = _closest(X, Y, CX[j], CY[j], times, math.inf)
+            gap = min(gap, d - (radius[j] + radius[me] + m))
+        for j in opps:
+            d = _closest(X, Y, OX[j], OY[j], times, t_stop)
+            gap = min(gap, d - (orad[j] + radius[me] + m))
+        out[c] = gap
+    return out
 
 
 def safety_search(
@@ -190,10 +295,11 @@ def safety_search(
     times = np.concatenate(
         [[0.0], dt + prm.sample_dt * np.arange(int(horizon / prm.sample_dt) + 2)]
     )
-    live_t = times[:-1]  # start time of each linear piece
-    start_ok = np.ones(n, dtype=bool)
     if static is not None:
-        start_ok = _static_clearance(pos[:, 0:1], pos[:, 1:2], static, start_ok) >= 0.0
+        keep_in = np.array(static.keep_in, dtype=np.float64)
+        boxes = np.ascontiguousarray(np.asarray(static.boxes, dtype=np.float64).reshape(-1, 4))
+    else:
+        keep_in, boxes = np.array([-np.inf, np.inf, -np.inf, np.inf]), np.zeros((0, 4))
 
     # Opponents near enough to matter, for each of our robots; the same for our pairs.
     if len(opos):
@@ -209,45 +315,12 @@ def safety_search(
     near_p = pdist < (reach[:, None] + reach[None, :] + radius[:, None] + radius + prm.margin)
     np.fill_diagonal(near_p, False)
 
-    def clearance(X, Y, t_stop, me, CX, CY):
-        """(N,) smallest gap beyond the margin of robot `me`'s candidate trajectories (N, K),
-        against our other robots' current trajectories CX, CY (n, K) and the opponents."""
-        gap = _static_clearance(X, Y, static, np.full(len(X), start_ok[me]))
-        N = len(X)
-        mates = np.flatnonzero(near_p[me])
-        if len(mates):
-            d = _closest(
-                (X[:, None, :] - CX[mates][None]).reshape(-1, len(times)),
-                (Y[:, None, :] - CY[mates][None]).reshape(-1, len(times)),
-            ).reshape(N, len(mates))
-            gap = np.minimum(gap, (d - (radius[mates] + radius[me] + prm.margin)).min(axis=1))
-        opp = np.flatnonzero(near_o[me])
-        if len(opp):
-            live = np.repeat(live_t[None, :] <= t_stop[:, None], len(opp), axis=0)
-            d = _closest_live(
-                (X[:, None, :] - OX[opp][None]).reshape(-1, len(times)),
-                (Y[:, None, :] - OY[opp][None]).reshape(-1, len(times)),
-                live,
-            ).reshape(N, len(opp))
-            gap = np.minimum(gap, (d - (orad[opp] + radius[me] + prm.margin)).min(axis=1))
-        return gap
-
-    # One check for the whole team: are the desired commands safe together?
+    # One check for the whole team: are the desired commands safe together? solo: walls and
+    # opponents only; gap_dd: desired vs desired, for teammates within reach.
     X, Y, t_stop = _trajectories(pos, vel, desired, b, dt, times)
-    solo = _static_clearance(X, Y, static, start_ok)  # walls and opponents: not teammates
-    ii, jj = np.nonzero(near_o)
-    if len(ii):
-        live = live_t[None, :] <= t_stop[ii, None]
-        d = _closest_live(X[ii] - OX[jj], Y[ii] - OY[jj], live)
-        np.minimum.at(solo, ii, d - (radius[ii] + orad[jj] + prm.margin))
-    gaps = solo.copy()
-    gap_dd = np.full((n, n), np.inf)  # desired vs desired, for teammates within reach
-    ii, jj = np.nonzero(np.triu(near_p))
-    if len(ii):
-        d = _closest(X[ii] - X[jj], Y[ii] - Y[jj]) - (radius[ii] + radius[jj] + prm.margin)
-        gap_dd[ii, jj] = gap_dd[jj, ii] = d
-        np.minimum.at(gaps, ii, d)
-        np.minimum.at(gaps, jj, d)
+    start_ok, solo, gaps, gap_dd = _team_gaps(
+        pos, X, Y, t_stop, times, keep_in, boxes, OX, OY, orad, near_o, near_p, radius, prm.margin
+    )
     changed = np.zeros(n, dtype=bool)
     unsafe = np.zeros(n, dtype=bool)
     if np.all(gaps >= 0.0):
@@ -266,14 +339,35 @@ def safety_search(
     # Desired vs braking for every ordered pair within reach, in one call: at a robot's turn
     # its teammates are either still braking (this table), processed and unchanged (the team
     # check's table), or changed, and only then is an explicit check needed.
-    gap_db = np.full((n, n), np.inf)
-    ii, jj = np.nonzero(near_p & check[None, :])
-    if len(ii):
-        gap_db[ii, jj] = _closest(X[ii] - CX[jj], Y[ii] - CY[jj]) - (
-            radius[ii] + radius[jj] + prm.margin
-        )
+    gap_db = _pair_gaps(X, Y, CX, CY, times, near_p & check[None, :], radius, prm.margin)
     out_gap = gaps.copy()
     done = np.zeros(n, dtype=bool)
+
+    def clearance(me, cands, CX, CY):
+        """(N,) smallest gap beyond the margin of robot `me`'s candidate commands (N, 2),
+        against our other robots' current trajectories CX, CY (n, K) and the opponents."""
+        return _candidate_gaps(
+            me,
+            pos[me],
+            vel[me],
+            np.ascontiguousarray(cands),
+            b[me],
+            dt,
+            times,
+            start_ok[me],
+            keep_in,
+            boxes,
+            CX,
+            CY,
+            np.flatnonzero(near_p[me]),
+            radius,
+            OX,
+            OY,
+            orad,
+            np.flatnonzero(near_o[me]),
+            prm.margin,
+        )
+
     for i in (int(k) for k in order if check[k]):
         row = slice(i, i + 1)
         mates = near_p[i]
@@ -284,8 +378,7 @@ def safety_search(
                 float(np.min(np.where(done, gap_dd[i], gap_db[i])[mates], initial=np.inf)),
             )
         else:
-            Xi, Yi, ts = _trajectories(pos[row], vel[row], desired[row], b[row], dt, times)
-            g0 = float(clearance(Xi, Yi, ts, i, CX, CY)[0])
+            g0 = float(clearance(i, desired[row], CX, CY)[0])
         if g0 >= 0.0:
             choice, gi = desired[i], g0
         else:
@@ -301,16 +394,7 @@ def safety_search(
             sp = np.hypot(cand[:, 0], cand[:, 1])
             over = sp > v_max[i]
             cand[over] *= (v_max[i] / sp[over])[:, None]
-            m = len(cand)
-            Xc, Yc, tsc = _trajectories(
-                np.broadcast_to(pos[i], (m, 2)),
-                np.broadcast_to(vel[i], (m, 2)),
-                cand,
-                np.full(m, b[i]),
-                dt,
-                times,
-            )
-            gc = clearance(Xc, Yc, tsc, i, CX, CY)
+            gc = clearance(i, cand, CX, CY)
             ok = gc >= 0.0
             changed[i] = True
             if ok.any():
@@ -323,7 +407,5 @@ def safety_search(
         final[i] = choice
         out_gap[i] = gi
         done[i] = True
-        if changed[i] or check[i]:
-            Xi, Yi, _ = _trajectories(pos[row], vel[row], final[row], b[row], dt, times)
-            CX[i], CY[i] = Xi[0], Yi[0]
+        _trajectory_row(*pos[i], *vel[i], *final[i], b[i], dt, times, CX[i], CY[i])
     return SafetyResult(final, changed, unsafe, out_gap)

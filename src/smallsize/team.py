@@ -88,11 +88,14 @@ class Team:
         rng = np.random.default_rng(seed)
         # Independent streams per layer, all from the one seed.
         self._rng_select, self._rng_nav, self._rng_tactics = rng.spawn(3)
+        # A configured vision latency (the embedded simulator knows its own) is used as
+        # given; otherwise perception measures it from the packets' capture times.
         self.perception = Perception(
             our_color,
             field,
             vision_latency=self.config.vision_latency,
             radio_latency=self.config.radio_latency,
+            latency_source="configured" if self.config.vision_latency is not None else "observed",
         )
         division = self.config.division or ("A" if self.perception.field.field_length > 10 else "B")
         self.game_tracker = GameStateTracker(our_color, division)
@@ -142,10 +145,17 @@ class Team:
         referee: referee_pb2.Referee | None = None,
         now: float | None = None,
     ) -> TeamOutput:
-        """One frame: apply the new vision packets and the latest referee message."""
+        """One frame: apply the new vision packets and the latest referee message.
+
+        packets: SSL_WrapperPackets (or their bytes), or (packet, sender, recv_time) tuples as
+        `UdpReceiver.drain()` gives them, whose receive times let perception measure latency."""
         self.frames += 1
         for packet in packets:
-            self.perception.process(packet)
+            if isinstance(packet, tuple):
+                data, sender, recv_time = packet
+                self.perception.process(data, recv_time=recv_time, sender=sender)
+            else:
+                self.perception.process(packet)
         if referee is not None:
             self.perception.update_referee(referee)
         world = self.perception.world(now)

@@ -87,13 +87,17 @@ def run_match(
     # The embedded simulator hands packets and commands over at frame boundaries, so its
     # latencies are whole frames: tell the teams' latency compensation what they really are.
     frame = sim.frame_dt
+    vision_frames = math.ceil(sim.realism.vision_latency / frame - 1e-9)
     latency = TeamConfig(
-        vision_latency=math.ceil(sim.realism.vision_latency / frame - 1e-9) * frame,
+        vision_latency=vision_frames * frame,
         radio_latency=max(math.ceil(sim.realism.radio_latency / frame - 1e-9), 1) * frame,
     )
     ours = Team(BLUE, field, config=latency, seed=config.seed)
     theirs = (
-        make_opponent(config.opponent, YELLOW, field, seed=config.seed + 1)
+        # The scripted team sees the simulator's state as late as we see our vision.
+        make_opponent(
+            config.opponent, YELLOW, field, seed=config.seed + 1, perception_delay=vision_frames
+        )
         if scripted
         else Team(YELLOW, field, config=latency, seed=config.seed + 1)
     )

@@ -2,7 +2,9 @@
 
 They are part of the simulator, like the scripted robots of other simulators: they read the
 simulator's exact state (not vision) and the auto-referee's messages, so they cost little and
-behave the same on every run. They obey the rules through the same game-state handling and
+behave the same on every run. They see that state as late as a team sees its vision
+(`perception_delay` frames): a goalie that reacted to a shot in the very frame it was kicked
+would be faster than any real one. They obey the rules through the same game-state handling and
 navigation (rule zones, STOP speed, defense areas) as the real team, and use its tactics.
 
 - naive: one goalie; the robot nearest the ball chases it and shoots at the goal; the others
@@ -13,6 +15,7 @@ navigation (rule zones, STOP speed, defense areas) as the real team, and use its
 
 from __future__ import annotations
 
+import collections
 import functools
 import logging
 import math
@@ -47,7 +50,9 @@ def _call(line: str) -> TacticCall:
 class ScriptedOpponent:
     """A baseline team. `step(truth, referee)` -> this frame's RobotCommands for its colour."""
 
-    def __init__(self, kind: str, color: int, field, seed: int = 0) -> None:
+    def __init__(
+        self, kind: str, color: int, field, seed: int = 0, perception_delay: int = 0
+    ) -> None:
         if kind not in OPPONENTS:
             raise ValueError(f"unknown opponent {kind!r}; choose from {', '.join(OPPONENTS)}")
         self.kind, self.color, self.field = kind, color, field
@@ -56,6 +61,9 @@ class ScriptedOpponent:
         self.shared: dict = {}
         self._tactics: dict[tuple[int, str], object] = {}
         self._attacker: int | None = None
+        if perception_delay < 0:
+            raise ValueError("perception_delay must be >= 0 frames")
+        self._seen: collections.deque = collections.deque(maxlen=perception_delay + 1)
 
     def _tactic(self, robot_id: int, key: str, call: TacticCall):
         """One tactic object per robot and job, kept while the job stays the same."""
@@ -66,6 +74,8 @@ class ScriptedOpponent:
         return self._tactics[k]
 
     def step(self, truth, referee) -> list[RobotCommand]:
+        self._seen.append(truth)
+        truth = self._seen[0]  # the state `perception_delay` frames ago
         positive = None
         if referee is not None and referee.HasField("blue_team_on_positive_half"):
             positive = referee.blue_team_on_positive_half == (self.color == 2)
@@ -144,5 +154,7 @@ class ScriptedOpponent:
         return next(r for r in robots if r.robot_id == best)
 
 
-def make_opponent(kind: str, color: int, field, seed: int = 0) -> ScriptedOpponent:
-    return ScriptedOpponent(kind, color, field, seed)
+def make_opponent(
+    kind: str, color: int, field, seed: int = 0, perception_delay: int = 0
+) -> ScriptedOpponent:
+    return ScriptedOpponent(kind, color, field, seed, perception_delay)

@@ -18,6 +18,7 @@ States and transitions (`KickBall.TRANSITIONS`):
     GET, AIM, LINE_UP, STRIKE --ball unknown or unreachable-----> HOLD
     HOLD    --reachable again-----------------------------------> GET or LINE_UP
     GET <-> LINE_UP: the restart began or the ball came into play without our kick
+    LINE_UP, STRIKE --the ball came into play off our face----------> KICKED (the one touch)
 
 `KICKED` is final; the tactic decides what the robot does next.
 """
@@ -102,7 +103,7 @@ class KickBall(Skill):
     TRANSITIONS = {
         S.GET: frozenset({S.AIM, S.HOLD, S.LINE_UP, S.KICKED}),
         S.AIM: frozenset({S.GET, S.KICKED, S.HOLD}),
-        S.LINE_UP: frozenset({S.STRIKE, S.HOLD, S.GET}),
+        S.LINE_UP: frozenset({S.STRIKE, S.HOLD, S.GET, S.KICKED}),
         S.STRIKE: frozenset({S.KICKED, S.LINE_UP, S.HOLD, S.GET}),
         S.HOLD: frozenset({S.GET, S.LINE_UP}),
         S.KICKED: frozenset(),

@@ -92,9 +92,8 @@ class ScriptedOpponent:
         ball = world.ball.pos[:2]
         intents: dict[int, Intent] = {}
         if goalie is not None:
-            intents[goalie.robot_id] = self._tactic(
-                goalie.robot_id, "goalie", _call("goalie")
-            ).step(ctx, goalie)
+            keeper = self._tactic(goalie.robot_id, "goalie", _call("goalie"))
+            intents[goalie.robot_id] = self._safe_step(keeper, ctx, goalie)
         attacker = self._choose_attacker(field_robots, ball)
         hl, hw = self.field.half_length, self.field.half_width
         our_restart = game.ours is True and game.phase in (
@@ -126,7 +125,7 @@ class ScriptedOpponent:
                 tactic = self._tactic(
                     rid, f"spot{k}", _call(f"position_for_start {{{x:.2f} {y:.2f}}}")
                 )
-            intents[rid] = tactic.step(ctx, robot)
+            intents[rid] = self._safe_step(tactic, ctx, robot)
         kicker = attacker.robot_id if attacker is not None else None
         rules = navigation_rules(game, world, kicker)
         if game.phase is Phase.HALT:
@@ -141,6 +140,15 @@ class ScriptedOpponent:
             log.exception("opponent navigation failed; its robots stop this frame")
             return [RobotCommand(t.robot_id) for t in targets]
         return actuate(out.commands, intents, game)
+
+    @staticmethod
+    def _safe_step(tactic, ctx, robot) -> Intent:
+        """A failing tactic must not stop the match: that robot holds still, and it is logged."""
+        try:
+            return tactic.step(ctx, robot)
+        except Exception:  # noqa: BLE001 - keep the match going
+            log.exception("opponent tactic %s failed for robot %d", tactic.name, robot.robot_id)
+            return Intent(pos=tuple(robot.pos), heading=robot.heading, label="error")
 
     def _choose_attacker(self, robots, ball):
         """The robot nearest the ball, kept unless another is clearly nearer (no flicker)."""

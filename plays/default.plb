@@ -4,8 +4,9 @@
 
 # Open play: offense
 1.0  Offense Shoot
+0.15 Offense Long Shot
 1.0  Offense Pass
-0.8  Offense One Touch
+1.5  Offense One Touch
 0.6  Offense Chip Pass
 1.0  Build Up
 0.5  Own Half Chip

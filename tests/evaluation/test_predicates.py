@@ -364,6 +364,13 @@ def test_ball_coordinate_thresholds_in_metres():
     assert ev("ball_x_gt", (-3.0,)) and not ev("ball_x_lt", (-3.0,))
 
 
+def test_near_their_goal_is_the_distance_to_their_goal_centre():
+    # Division B: their goal centre at (4.5, 0).
+    wp = preds(world(ball=(3.0, 1.2)))  # 1.92 m away
+    assert wp.holds("near_their_goal", 2.0) and not wp.holds("near_their_goal", 1.9)
+    assert not preds(world(ball=(math.nan, 0.0))).holds("near_their_goal", 100.0)
+
+
 def test_a_non_finite_ball_makes_every_region_false_without_crashing():
     wp = preds(world(ball=(math.nan, 0.0), ours=[bot(1, 0, 0)], theirs=[bot(2, 1, 0)]))
     for name in ("their_side", "our_side", "midfield", "in_our_corner", "in_their_corner"):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from smallsize.strategy import Playbook, parse_play, parse_playbook
@@ -49,6 +50,8 @@ class FakeWorld:
             return abs(y) > args[0]
         if name == "ball_absy_lt":
             return abs(y) < args[0]
+        if name == "near_their_goal":
+            return math.hypot(x - self.half_length, y) < args[0]
         if name == "n_opponents_our_side":
             return self.opponents_our_side >= args[0]
         return name == self.state  # the game-state predicates

@@ -327,10 +327,12 @@ def test_default_playbook_runs_through_a_match_like_sequence():
     assert d.play.name.startswith("Our Kickoff") and not d.new_play
     d = sel.update(20.0, w, normal_play=True, n_field_robots=10)
     assert d.new_play and "TIMEOUT" in d.debug["ended"]["reason"]
+    # Out of shooting range at the centre spot: a passing play (or, rarely, a long shot).
     assert len(d.roles) == 10 and d.play.name in (
-        "Offense Shoot",
         "Offense Pass",
         "Offense Chip Pass",
+        "Offense One Touch",
+        "Offense Long Shot",
     )
     assert PlayStatus(d.debug["ended"]["outcome"]) is PlayStatus.ABORTED
 

@@ -55,6 +55,8 @@ Ball regions (ball centre, x/y in m; a non-finite ball makes every region false)
     ``corner_margin`` (0.5 m: wide of the goal mouth, where a direct shot has little angle and
     corner plays cross or clear). in_their_corner: the same at x > half_length - field_length/4.
     ball_x_gt{x}: x > x. ball_x_lt{x}: x < x. ball_absy_gt{y}: |y| > y. ball_absy_lt{y}: |y| < y.
+    near_their_goal{d}: the ball within d m of their goal centre (a shot from farther than
+    about 2 m is saved by a good goalie).
 
 Counts
     n_opponents_our_side{n}: at least n opponents other than their goalie
@@ -500,6 +502,13 @@ class WorldPredicates:
             self._need()
             return self._ball_ok and abs(self._ball[1]) < y
 
+        def near_their_goal(d: float) -> bool:
+            self._need()
+            if not self._ball_ok:
+                return False
+            goal = self.world.field.their_goal_center
+            return math.hypot(self._ball[0] - goal[0], self._ball[1] - goal[1]) < d
+
         def n_opponents_our_side(n: float) -> bool:
             self._need()
             return self.n_opponents_on_our_side >= n
@@ -509,6 +518,7 @@ class WorldPredicates:
             ball_x_lt=ball_x_lt,
             ball_absy_gt=ball_absy_gt,
             ball_absy_lt=ball_absy_lt,
+            near_their_goal=near_their_goal,
             n_opponents_our_side=n_opponents_our_side,
         )
         return impls

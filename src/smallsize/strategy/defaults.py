@@ -109,6 +109,12 @@ def default_predicates() -> tuple[PredicateSpec, ...]:
         P("ball_absy_gt", (_x("y"),), doc="|ball y| > y", category=_REG),
         P("ball_absy_lt", (_x("y"),), doc="|ball y| < y", category=_REG),
         P(
+            "near_their_goal",
+            (_x("d"),),
+            doc="ball within d m of their goal centre",
+            category=_REG,
+        ),
+        P(
             "n_opponents_our_side",
             (ParamSpec("n", ArgKind.INTEGER, minimum=0, maximum=11),),
             doc="at least n opponents (their goalie excluded) have x < 0",

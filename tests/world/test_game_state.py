@@ -40,7 +40,7 @@ def test_kickoff_flow_and_ball_in_play_after_it_moves():
     ball = np.zeros(2)
     assert g.update(ref(Cmd.HALT, 0), ball, 0.0).phase is Phase.HALT
     s = g.update(ref(Cmd.PREPARE_KICKOFF_BLUE, 1), ball, 1.0)
-    assert s.is_(Phase.KICKOFF_PREPARE, ours=True) and s.speed_limit == 1.5
+    assert s.is_(Phase.KICKOFF_PREPARE, ours=True) and s.speed_limit is None  # only STOP has one
     s = g.update(ref(Cmd.NORMAL_START, 2), ball, 2.0)
     assert s.is_(Phase.KICKOFF, ours=True) and not s.ball_in_play
     s = g.update(ref(Cmd.NORMAL_START, 2), np.array([0.04, 0.0]), 2.1)

@@ -17,16 +17,11 @@ def navigation_rules(game: GameState, world: WorldState, kicker: int | None) -> 
         return NavigationRules.halted()
     if phase in (Phase.STOP, Phase.TIMEOUT):
         return NavigationRules.stop()
+    # Only STOP limits the speed; the preparations that follow it do not (ssl-rules.md §3).
     if phase in (Phase.KICKOFF_PREPARE, Phase.KICKOFF):
-        rules = NavigationRules.kickoff(bool(ours), kicker if ours else None)
-        if phase is Phase.KICKOFF_PREPARE:
-            rules = replace(rules, speed_limit=NavigationRules.stop().speed_limit)
-        return rules
+        return NavigationRules.kickoff(bool(ours), kicker if ours else None)
     if phase in (Phase.PENALTY_PREPARE, Phase.PENALTY):
-        rules = NavigationRules.penalty(world.field, bool(ours), kicker if ours else None)
-        if phase is Phase.PENALTY_PREPARE:
-            rules = replace(rules, speed_limit=NavigationRules.stop().speed_limit)
-        return rules
+        return NavigationRules.penalty(world.field, bool(ours), kicker if ours else None)
     if phase is Phase.FREE_KICK:
         if ours:
             rules = NavigationRules.our_free_kick()

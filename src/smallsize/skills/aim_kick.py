@@ -54,6 +54,9 @@ class AimKickParams:
     # "now" mode kicks once the heading is this close to the aim (rad) even if the range is thin.
     now_tol: float = math.radians(6.0)
     dribbler_rpm: float = 3000.0
+    # The rules forbid dribbling the ball more than 1 m: once it is this far (m) from where
+    # aiming began, it is kicked at once wherever the robot points.
+    dribble_limit: float = 0.7
     delta: DeltaMarginParams = DeltaMarginParams()
 
 
@@ -73,11 +76,19 @@ class AimKick(Skill):
         self.shooter = DeltaMarginShooter(self.params.delta)
         self.kick_heading: float | None = None
         self._pulse = 0
+        self.taken_at: np.ndarray | None = None  # where the ball was when aiming began
 
     def reset(self, t: float | None = None, why: str = "reset") -> None:
         super().reset(t, why)
         self.shooter.reset()
         self.kick_heading = None
+        self.taken_at = None
+
+    def dribbled(self, ball: BallView) -> float:
+        """How far (m) the ball has moved since aiming began."""
+        if self.taken_at is None or not ball.known:
+            return 0.0
+        return float(np.hypot(*(ball.pos[:2] - self.taken_at)))
 
     def _decide(self, t, robot, ball, lo, hi, mode, may_kick) -> None:
         p = self.params
@@ -86,6 +97,9 @@ class AimKick(Skill):
             if not face:
                 self.shooter.reset()
                 self.go(S.LOST, "ball off the face", t)
+                return
+            if self.dribbled(ball) > p.dribble_limit:
+                self.go(S.KICK, f"dribbled {self.dribbled(ball):.2f} m: kick now", t)
                 return
             if not may_kick:
                 self.shooter.reset()
@@ -125,6 +139,8 @@ class AimKick(Skill):
     ) -> Intent:
         """One frame of aiming at [lo, hi] (absolute angles, rad) with the ball on the face."""
         p = self.params
+        if self.taken_at is None and ball.known:
+            self.taken_at = np.array(ball.pos[:2], float)
         self._decide(ctx.t, robot, ball, lo, hi, mode, may_kick)
         centre = 0.5 * (lo + hi)
         err = normalize_angle(centre - robot.heading)

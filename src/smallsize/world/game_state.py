@@ -95,8 +95,9 @@ class GameState:
 
     @property
     def speed_limit(self) -> float | None:
-        """The rules' speed limit now (m/s), None when there is none."""
-        if self.phase in (Phase.STOP, Phase.KICKOFF_PREPARE, Phase.PENALTY_PREPARE):
+        """The rules' speed limit now (m/s), None when there is none (only STOP has one: the
+        kick-off and penalty preparations that follow it do not)."""
+        if self.phase is Phase.STOP:
             return STOP_SPEED_LIMIT
         if self.phase is Phase.HALT:
             return 0.0

@@ -7,9 +7,9 @@
 0.15 Offense Long Shot
 1.0  Offense Pass
 1.5  Offense One Touch
-0.6  Offense Chip Pass
+0.25 Offense Chip Pass
 1.0  Build Up
-0.5  Own Half Chip
+0.25 Own Half Chip
 1.0  Corner Cross
 1.0  Own Corner Clear
 0.3  Clear Upfield
@@ -27,7 +27,7 @@
 1.0  Their Kickoff
 1.0  Free Kick Shot
 1.0  Free Kick Pass
-0.8  Free Kick Chip
+0.3  Free Kick Chip
 0.3  Free Kick Clear
 1.0  Corner Kick One Touch
 0.6  Corner Kick Chip Header

@@ -371,6 +371,18 @@ def test_near_their_goal_is_the_distance_to_their_goal_centre():
     assert not preds(world(ball=(math.nan, 0.0))).holds("near_their_goal", 100.0)
 
 
+def test_near_their_goal_is_about_their_goal_not_ours():
+    # The mirror image of the ball above, 1.92 m from our goal centre: far from theirs.
+    assert not preds(world(ball=(-3.0, 1.2))).holds("near_their_goal", 2.0)
+    assert preds(world(ball=(-3.0, 1.2))).holds("near_their_goal", 7.6)  # 7.59 m away
+    # Division A: their goal centre at (6, 0).
+    fa = FieldGeometry.division_a()
+    b = BallState(np.array([4.5, 0.0, R]), np.zeros(3))
+    wp = WorldPredicates()
+    wp.update(WorldState(t=0.0, field=fa, ball=b, ours=(), theirs=()), game())
+    assert wp.holds("near_their_goal", 1.6) and not wp.holds("near_their_goal", 1.4)
+
+
 def test_a_non_finite_ball_makes_every_region_false_without_crashing():
     wp = preds(world(ball=(math.nan, 0.0), ours=[bot(1, 0, 0)], theirs=[bot(2, 1, 0)]))
     for name in ("their_side", "our_side", "midfield", "in_our_corner", "in_their_corner"):

@@ -57,6 +57,24 @@ def test_their_free_kick_becomes_running_after_the_time_limit():
     assert g.update(ref(Cmd.DIRECT_FREE_BLUE, 1), np.zeros(2), 5.1).phase is Phase.RUNNING
 
 
+def test_their_free_kick_is_in_play_only_once_the_ball_clearly_moved():
+    # A nudge or vision noise of a few cm at their free kick must not send us at the ball
+    # (too close to the kick point); our own free kick is in play after the rules' 0.05 m.
+    theirs = GameStateTracker(YELLOW)
+    theirs.update(ref(Cmd.DIRECT_FREE_BLUE, 1), np.zeros(2), 0.0)
+    assert theirs.update(ref(Cmd.DIRECT_FREE_BLUE, 1), np.array([0.1, 0.0]), 0.1).phase is (
+        Phase.FREE_KICK
+    )
+    assert theirs.update(ref(Cmd.DIRECT_FREE_BLUE, 1), np.array([0.2, 0.0]), 0.2).phase is (
+        Phase.RUNNING
+    )
+    ours = GameStateTracker(BLUE)
+    ours.update(ref(Cmd.DIRECT_FREE_BLUE, 1), np.zeros(2), 0.0)
+    assert ours.update(ref(Cmd.DIRECT_FREE_BLUE, 1), np.array([0.06, 0.0]), 0.1).phase is (
+        Phase.RUNNING
+    )
+
+
 def test_sides_goalies_and_placement_target_are_team_normalized():
     g = GameStateTracker(BLUE)
     s = g.update(

@@ -7,7 +7,8 @@ It follows ../shared/reference/ssl-rules.md §3:
 - HALT: nothing moves. STOP: < 1.5 m/s, 0.5 m from the ball, 0.2 m from their defense area.
 - PREPARE_KICKOFF_X / PREPARE_PENALTY_X: positions for the restart; X's kicker may approach.
 - NORMAL_START after a prepare: X's kicker may play; the ball is in play once it moved 0.05 m
-  (or 10 s passed). DIRECT_FREE_X likewise (5 s in Division A, 10 s in B).
+  (or 10 s passed). DIRECT_FREE_X likewise (5 s in Division A, 10 s in B). At their restart
+  we count it in play only after 0.15 m (BALL_MOVED_THEIR_RESTART).
   INDIRECT_FREE_X is treated as DIRECT_FREE_X (deprecated).
 - FORCE_START: the ball is in play at once. BALL_PLACEMENT_X: X places the ball at the
   designated position; the other team keeps 0.5 m from the ball-target stadium.
@@ -31,6 +32,10 @@ Command = referee_pb2.Referee.Command
 YELLOW, BLUE = 1, 2
 STOP_SPEED_LIMIT = 1.5  # m/s, rules
 BALL_MOVED_IN_PLAY = 0.05  # m, rules: the ball is in play once it moved this far
+# At their restart we wait for more: going for the ball early is a foul (too close to the kick
+# point), while their kick carries the ball past this within a frame or two; vision noise or
+# their kicker nudging the ball while lining up does not.
+BALL_MOVED_THEIR_RESTART = 0.15  # m
 KICKOFF_IN_PLAY_AFTER = 10.0  # s
 
 
@@ -162,7 +167,7 @@ class GameStateTracker:
             self._counter = referee.command_counter
         phase, ours = self._phase_of(command)
         ball_xy = None if ball is None else np.asarray(ball, float)[:2]
-        in_play = self._ball_in_play(phase, ball_xy, t)
+        in_play = self._ball_in_play(phase, ball_xy, t, ours)
         if phase in (Phase.KICKOFF, Phase.FREE_KICK, Phase.PENALTY) and in_play:
             phase, ours = Phase.RUNNING, None
         we_positive = None
@@ -237,7 +242,9 @@ class GameStateTracker:
             return phase, self._side(team)
         return Phase.STOP, None
 
-    def _ball_in_play(self, phase: Phase, ball: np.ndarray | None, t: float) -> bool:
+    def _ball_in_play(
+        self, phase: Phase, ball: np.ndarray | None, t: float, ours: bool | None
+    ) -> bool:
         if phase is Phase.RUNNING:
             return True
         if phase not in (Phase.KICKOFF, Phase.FREE_KICK, Phase.PENALTY):
@@ -247,8 +254,10 @@ class GameStateTracker:
         if ball is not None:
             if self._ball_at_command is None:
                 self._ball_at_command = ball.copy()
-            elif np.hypot(*(ball - self._ball_at_command)) >= BALL_MOVED_IN_PLAY:
-                self._in_play = True
+            else:
+                moved = BALL_MOVED_THEIR_RESTART if ours is False else BALL_MOVED_IN_PLAY
+                if np.hypot(*(ball - self._ball_at_command)) >= moved:
+                    self._in_play = True
         limit = self.free_kick_in_play_after if phase is Phase.FREE_KICK else KICKOFF_IN_PLAY_AFTER
         if phase is not Phase.PENALTY and t - self._command_t >= limit:
             self._in_play = True

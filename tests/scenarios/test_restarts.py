@@ -263,8 +263,9 @@ def in_centre_circle(f) -> np.ndarray:
 def test_our_kickoff_prepare_keeps_all_but_the_kicker_in_our_half_out_of_the_circle(seed):
     frames = our_kickoff(seed)
     prep, start, window = kickoff_window(frames, Cmd.PREPARE_KICKOFF_BLUE)
-    # The referee found the kick-off ready the moment its 3 s of preparation were over.
-    assert start - prep <= 3.0 + 0.1, f"NORMAL_START only {start - prep:.2f} s after PREPARE"
+    # The referee found the kick-off ready the moment its 3 s of preparation were over (give
+    # or take the frames the teams' latencies add).
+    assert start - prep <= 3.0 + 0.2, f"NORMAL_START only {start - prep:.2f} s after PREPARE"
     always(
         window,
         lambda f: in_centre_circle(f).sum() <= 1,
@@ -300,7 +301,7 @@ def test_our_kickoff_is_kicked_after_normal_start_without_a_double_touch(seed):
 def test_their_kickoff_keeps_us_in_our_half_out_of_the_circle():
     frames = their_kickoff()
     prep, start, window = kickoff_window(frames, Cmd.PREPARE_KICKOFF_YELLOW)
-    assert start - prep <= 3.0 + 0.1, f"NORMAL_START only {start - prep:.2f} s after PREPARE"
+    assert start - prep <= 3.0 + 0.2, f"NORMAL_START only {start - prep:.2f} s after PREPARE"
     always(
         window,
         lambda f: not in_centre_circle(f).any(),
@@ -333,20 +334,7 @@ def test_our_free_kick_is_taken_within_the_divisions_time(case):
     assert moved >= 0.05, "the ball came into play by the clock, not by our kick"
 
 
-@pytest.mark.parametrize(
-    "case",
-    [
-        pytest.param(
-            "touch_line",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="skills/kick_ball.py: a line-up contact that puts our free kick's ball "
-                "in play is not taken as the restart kick; the kicker dribbles it again",
-            ),
-        ),
-        "corner",
-    ],
-)
+@pytest.mark.parametrize("case", ["touch_line", "corner"])
 def test_our_free_kick_has_no_double_touch_and_no_foul(case):
     frames = our_free_kick(case)
     doubles = events(frames, GameEvent.ATTACKER_DOUBLE_TOUCHED_BALL, BLUE)
@@ -444,11 +432,6 @@ def test_their_penalty_puts_our_keeper_on_the_goal_line_between_the_posts():
     always(window, on_line, "our keeper on the goal line", lambda f: f.pos[f.robot(GOALIE)])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="navigation: a robot over 3 m on the wrong side of the penalty line whose straight "
-    "way out is blocked (ObstacleSet.nearest_free ignores half-planes) never moves",
-)
 def test_their_penalty_keeps_everyone_else_behind_the_ball():
     frames = penalty(YELLOW)
     _, _, window = penalty_window(frames)

@@ -1,6 +1,7 @@
 """The same seed replays the same match: simulator, perception, play selection, navigation."""
 
 from smallsize.geom import FieldGeometry
+from smallsize.sim.match import match_latencies
 from smallsize.sim.opponents import make_opponent
 from smallsize.sim.simulator import Simulator
 from smallsize.sim.truth import BLUE, YELLOW
@@ -10,8 +11,9 @@ from smallsize.team import Team
 def _run(seed: int, frames: int = 420):
     field = FieldGeometry.division_b()
     sim = Simulator(field, blue=6, yellow=6, seed=seed, realism="realistic")
-    team = Team(BLUE, field, seed=seed)
-    opponent = make_opponent("wall", YELLOW, field, seed=seed + 1)
+    latency, delay = match_latencies(sim)  # as `smallsize match` sets the teams up
+    team = Team(BLUE, field, config=latency, seed=seed)
+    opponent = make_opponent("wall", YELLOW, field, seed=seed + 1, perception_delay=delay)
     commands: dict = {}
     trace = []
     for _ in range(frames):

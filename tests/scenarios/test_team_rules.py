@@ -14,6 +14,7 @@ import pytest
 from smallsize.geom import FieldGeometry
 from smallsize.proto import ssl_gc_game_event_pb2 as ge_pb2
 from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
+from smallsize.sim.match import match_latencies
 from smallsize.sim.opponents import make_opponent
 from smallsize.sim.referee import RefereeConfig, _Touch
 from smallsize.sim.simulator import Simulator
@@ -37,8 +38,9 @@ class Match:
             **referee,
         )
         self.sim = Simulator(field, blue=6, yellow=6, seed=seed, realism="realistic", referee=cfg)
-        self.team = Team(BLUE, field, seed=seed)
-        self.opponent = make_opponent("wall", YELLOW, field, seed=seed + 1)
+        latency, delay = match_latencies(self.sim)  # as `smallsize match` sets the teams up
+        self.team = Team(BLUE, field, config=latency, seed=seed)
+        self.opponent = make_opponent("wall", YELLOW, field, seed=seed + 1, perception_delay=delay)
         self.commands: dict = {}
         self.out = None
         self.ours = None

@@ -62,12 +62,6 @@ def test_an_empty_goal_is_open_from_post_to_post_either_way():
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: when the grown circles close the whole goal (a centred goalie from ~3 m), "
-    "goal_target falls back to the goal centre, i.e. straight at the goalie, instead of the "
-    "best gap (the ungrown free angle is 0.11 rad wide here)",
-)
 @pytest.mark.parametrize("shooter", [(1.5, 0.0), (1.5, 0.6)])
 def test_a_goal_closed_by_the_grown_goalie_is_still_aimed_past_it(shooter):
     w = world(ball=shooter, theirs=[robot(1, (4.4, 0.0))])

@@ -100,3 +100,20 @@ def test_the_wider_tolerance_does_not_start_a_strike():
     kb_step(s, robot(0, (0.0, 0.5)), OUR_FREE_KICK)
     kb_step(s, lined_up(across=p.line_tol * 2.5 * 1.6), OUR_FREE_KICK)
     assert s.state == S.LINE_UP
+
+
+# ----- a robot that took our restart, now in another role ----------------------------------
+
+
+def test_a_fresh_kick_ball_keeps_off_a_ball_this_robot_may_not_touch_again():
+    from smallsize.skills.restart import note_restart_kick
+
+    w = world(ball=BALL, ours=[robot(0, (0.6, 0.0))], t=1.0)
+    c = ctx(w, RUNNING)
+    note_restart_kick(c, 0, BALL)  # robot 0 kicked our free kick; nobody has touched it since
+    s = KickBall()  # a new tactic (say, shoot after the play advanced) for the same robot
+    out = s.step(c, w.ours[0], ball_view(w), None, REQ)
+    assert out.kick_speed == 0 and out.dribbler_rpm == 0
+    assert "no double touch" in out.label
+    # Far enough from the ball already, or backing off: never closer than it is now.
+    assert abs(complex(*out.pos) - complex(*BALL)) >= abs(complex(0.6, 0.0) - complex(*BALL)) - 1e-9

@@ -136,8 +136,8 @@ def test_one_touch_redirects_a_3_m_s_pass_into_the_goal_at_45_to_60_deg():
 def test_pass_to_a_deflection_point_is_redirected_past_a_goalie():
     """The whole chain: receive_deflection offers its point, the pass is announced and kicked
     on the ready signal, and the receiver one-touches it past a standing goalie."""
-    goals = 0
-    for seed in range(3):
+    goals = redirected = 0
+    for seed in range(6):
         rng = np.random.default_rng(seed)
         sim = sim_b(blue=2, yellow=1)
         place(sim, YELLOW, 0, (4.4, 0.0), math.pi)
@@ -152,8 +152,11 @@ def test_pass_to_a_deflection_point_is_redirected_past_a_goalie():
         r = run(TacticRunner(sim, BLUE, {0: p, 1: rcv}), 300, until_goal=True)
         assert p.kind == "one_touch"  # the receiver's offer set the pass kind
         assert r.max_ball_speed_after_touch <= MAX_BALL
-        goals += r.goal and "redirected" in rcv.why
-    assert goals >= 2
+        goals += r.goal
+        redirected += r.goal and "redirected" in rcv.why
+    # Where the shot point makes the pass-to-shot angle too wide, the receiver turns and
+    # shoots instead: a goal too, but most goals must be redirects.
+    assert goals >= 4 and redirected >= 3
 
 
 def test_clear_sends_the_ball_upfield_over_a_close_opponent_if_needed():

@@ -157,7 +157,7 @@ def test_position_for_kick_waits_in_place_until_the_restart_is_ready():
     prep = game(Phase.KICKOFF_PREPARE, ours=True)
     out = pfk_step(t, robot(1, (-1.0, 1.0)), prep)
     assert t.state == PositionState.MOVING and t.status == Status.IN_PROGRESS
-    assert out.max_speed is not None and out.max_speed < 1.5  # STOP-like speed limit
+    assert out.max_speed is None  # only STOP limits the speed, not the preparation
     spot = np.array(out.pos)
     assert math.hypot(*(spot - (1.0, 0.0))) == pytest.approx(0.2)
     pfk_step(t, robot(1, spot, out.heading), prep)

@@ -84,14 +84,7 @@ def run_match(
     sim = Simulator(
         field, blue=n, yellow=n, seed=config.seed, realism=config.realism, referee=referee
     )
-    # The embedded simulator hands packets and commands over at frame boundaries, so its
-    # latencies are whole frames: tell the teams' latency compensation what they really are.
-    frame = sim.frame_dt
-    vision_frames = math.ceil(sim.realism.vision_latency / frame - 1e-9)
-    latency = TeamConfig(
-        vision_latency=vision_frames * frame,
-        radio_latency=max(math.ceil(sim.realism.radio_latency / frame - 1e-9), 1) * frame,
-    )
+    latency, vision_frames = match_latencies(sim)
     ours = Team(BLUE, field, config=latency, seed=config.seed)
     theirs = (
         # The scripted team sees the simulator's state as late as we see our vision.
@@ -158,6 +151,21 @@ def run_match(
     summary["wall_seconds"] = round(wall, 1)
     summary["seed"] = config.seed
     return MatchResult(summary, config.log_path, frames, sim.t, wall)
+
+
+def match_latencies(sim: Simulator) -> tuple[TeamConfig, int]:
+    """(our team's latency settings, the scripted opponent's perception delay in frames).
+
+    The embedded simulator hands packets and commands over at frame boundaries, so its
+    latencies are whole frames: the team's latency compensation is told what they really are,
+    and a scripted opponent sees the state as late as the team sees its vision."""
+    frame = sim.frame_dt
+    vision_frames = math.ceil(sim.realism.vision_latency / frame - 1e-9)
+    config = TeamConfig(
+        vision_latency=vision_frames * frame,
+        radio_latency=max(math.ceil(sim.realism.radio_latency / frame - 1e-9), 1) * frame,
+    )
+    return config, vision_frames
 
 
 def _played(sim: Simulator) -> float:

@@ -39,6 +39,7 @@ from smallsize.skills.base import Skill, make_intent
 from smallsize.skills.delta_margin import margin
 from smallsize.skills.intercept import Intercept, InterceptParams, InterceptState
 from smallsize.skills.legal import is_goalie, legal_point, rule_speed, waiting_spot
+from smallsize.skills.restart import double_touch_forbidden, keep_away
 from smallsize.tactics.base import Intent
 from smallsize.world.game_state import Phase
 from smallsize.world.state import RobotState
@@ -167,7 +168,8 @@ class KickBall(Skill):
                 self.go(S.GET, "restart: no dribbling", t)
             self.go(S.LINE_UP, "our restart: one touch only", t)
         elif not restart and self.state in (S.LINE_UP, S.STRIKE):
-            if ball.known and float(np.hypot(*(ball.pos - robot.pos))) < TOUCH + 0.04:
+            in_play = ctx.game is not None and ctx.game.phase is Phase.RUNNING
+            if in_play and ball.known and float(np.hypot(*(ball.pos - robot.pos))) < TOUCH + 0.04:
                 # Our touch put the ball in play (a weak kick or a push): that was the
                 # restart's one touch, so no second one now.
                 self._mark_kicked(t, ball, True)
@@ -219,6 +221,11 @@ class KickBall(Skill):
     ) -> Intent:
         restart = our_restart(ctx.game)
         allow_own_area = allow_own_area or is_goalie(ctx, robot.robot_id)
+        if self.state != S.KICKED and double_touch_forbidden(ctx, robot.robot_id, ball):
+            # This robot took our restart (perhaps in another role a moment ago) and nobody
+            # else has touched the ball since: a second touch is a foul.
+            self.debug = {"state": str(self.state), "why": "no double touch"}
+            return keep_away(ctx, robot, ball, label=f"{label}: no double touch")
         self._decide(ctx, robot, ball, req, reachable, restart)
         self.debug = {"state": str(self.state), "why": self.why}
         p = self.params

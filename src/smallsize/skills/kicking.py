@@ -112,6 +112,9 @@ def goal_target(
         reach = params.reach_speed * np.maximum(d / params.shot_speed - params.reaction, 0.0)
         radius[len(ours) :] += reach
     fa = free_angle(p, a, b, obs, radius, facing=(-1.0, 0.0))
+    if not fa.width > 0.0 and theirs:
+        # Every gap can be closed in time: still take the best gap past where they stand.
+        fa = free_angle(p, a, b, obs, ROBOT_RADIUS + BALL_RADIUS, facing=(-1.0, 0.0))
     if not fa.width > 0.0:
         centre = 0.5 * (a + b)
         ang = math.atan2(centre[1] - p[1], centre[0] - p[0])

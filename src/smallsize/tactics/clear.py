@@ -202,13 +202,7 @@ class Clear(Tactic):
                 req = KickRequest(
                     choice.angle - w,
                     choice.angle + w,
-                    kick_speed_for(
-                        in_field_speed(
-                            ctx.field, ball.pos, choice.angle, p.flat_speed, p.stop_margin
-                        ),
-                        robot,
-                        p.kick,
-                    ),
+                    kick_speed_for(self.flat_speed(ctx, ball.pos, choice.angle), robot, p.kick),
                     0.0,
                     "now",
                 )

@@ -961,16 +961,58 @@ def points_free_ref(self, p, mask=None):
     return ~hit.any(axis=1)
 
 
+def _along_line_ref(self, q, t, mask, clearance):
+    """The points of the line q + s t where it leaves each obstacle (grown by clearance), in
+    the order the kernel tries them: each disc's two crossings, each box's slab exits, each
+    half-plane's inset boundary."""
+    C, R = len(self.circles), len(self.boxes)
+    on = np.ones(len(self), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    n = np.array([-t[1], t[0]])
+    out = []
+    c = self.circles[on[:C]]
+    w = c[:, :2] - q
+    sc, dn = w @ t, w @ n
+    r = c[:, 2] + clearance
+    hit = dn * dn < r * r
+    h = np.sqrt(np.where(hit, r * r - dn * dn, 0.0))
+    s = np.stack([sc - h, sc + h], axis=1)[hit].reshape(-1)
+    out.append(q + s[:, None] * t)
+    b = self.boxes[on[C : C + R]]
+    u, v = b[:, 2:4], np.stack([-b[:, 3], b[:, 2]], axis=1)
+    lo, hi = np.full(len(b), -np.inf), np.full(len(b), np.inf)
+    for axis, half in ((u, b[:, 4] + clearance), (v, b[:, 5] + clearance)):
+        a, d = ((q - b[:, :2]) * axis).sum(1), axis @ t
+        par = np.abs(d) < 1e-12
+        ds = np.where(par, 1.0, d)
+        t1, t2 = (-half - a) / ds, (half - a) / ds
+        lo = np.where(
+            par, np.where(np.abs(a) >= half, np.inf, lo), np.maximum(lo, np.minimum(t1, t2))
+        )
+        hi = np.where(
+            par, np.where(np.abs(a) >= half, -np.inf, hi), np.minimum(hi, np.maximum(t1, t2))
+        )
+    ok = lo < hi
+    s = np.stack([lo, hi], axis=1)[ok].reshape(-1)
+    out.append(q + s[:, None] * t)
+    pl = self.halfplanes[on[C + R :]]
+    nd = pl[:, :2] @ t
+    cross = np.abs(nd) > 1e-12
+    s = (pl[cross, 2] - clearance - pl[cross, :2] @ q) / nd[cross]
+    out.append(q + s[:, None] * t)
+    return np.concatenate(out)
+
+
 def nearest_free_ref(self, p, mask=None, clearance=_FREE_EPS):
     """The free point nearest to p: p itself when free.
 
     First candidates are p's projections onto the boundary of each obstacle that contains it
-    (exact when one obstacle holds p); if none of them is free (overlapping obstacles), rings
-    of points around p out to 3 m, and the nearest free one is pulled back toward p as far as
-    it stays free. Returns p unchanged when no candidate is free (a world that is all
-    obstacle), so the caller always gets a point. mask: optional (len(self),) bool, which
-    obstacles count. clearance: how far beyond the boundary a projected point is placed (a
-    goal right on a boundary can only be approached from outside; a little room helps).
+    (exact when one obstacle holds p), and for each half-plane p is outside, the exits of the
+    line just inside it; if none of them is free (overlapping obstacles), rings of points
+    around p out to 3 m (doubling until they reach past every disc and box), and the nearest
+    free one is pulled back toward p as far as it stays free. Returns p unchanged when no
+    candidate is free (a world that is all obstacle), so the caller always gets a point.
+    mask: optional (len(self),) bool, which obstacles count. clearance: how far beyond the
+    boundary a projected point is placed.
     """
     _Xa, _k, _r2, _h, _c, _R = _matrices(self)
     p = np.asarray(p, dtype=np.float64).reshape(2)
@@ -980,14 +1022,18 @@ def nearest_free_ref(self, p, mask=None, clearance=_FREE_EPS):
         mask = np.asarray(mask, dtype=bool)
         mc, mb, mh = mask[:C], mask[C : C + R], mask[C + R :]
     else:
-        mc = mb = mh = True
+        mc = np.ones(C, dtype=bool)
+        mb = np.ones(R, dtype=bool)
+        mh = np.ones(len(_c), dtype=bool)
 
     def free(pts):
         m = None if mask is None else np.broadcast_to(mask, (len(pts), len(mask)))
         return points_free_ref(self, pts, m)
 
     cands = []
+    reach = [0.0]  # how far the masked discs and boxes (and the overstepped planes) extend
     if C:
+        reach += list((np.hypot(*(p - self.circles[:, :2]).T) + self.circles[:, 2])[mc])
         inside = (g[:C] + (p[0] * p[0] + p[1] * p[1]) < 0.0) & mc
         if inside.any():
             c = self.circles[inside]
@@ -998,6 +1044,7 @@ def nearest_free_ref(self, p, mask=None, clearance=_FREE_EPS):
             cands.append(c[:, :2] + dirs * (c[:, 2:3] + clearance))
     if R:
         w = g[C : C + 2 * R]
+        reach += list((np.hypot(w[:R], w[R:]) + _h[:R] + _h[R:])[mb])
         inside = (np.abs(w[:R]) < _h[:R]) & (np.abs(w[R:]) < _h[R:]) & mb
         if inside.any():
             b = self.boxes[inside]
@@ -1010,8 +1057,14 @@ def nearest_free_ref(self, p, mask=None, clearance=_FREE_EPS):
     if len(_c):
         over = np.where(mh, -g[C + 2 * R :], 0.0)
         if (over > 0.0).any():
+            reach += list(over)
             h = self.halfplanes
-            cands.append(p - (np.maximum(over, 0.0) + clearance)[:, None] * h[:, :2])
+            proj = p - (np.maximum(over, 0.0) + clearance)[:, None] * h[:, :2]
+            for k in range(len(h)):
+                cands.append(proj[k : k + 1])
+                if over[k] > 0.0:  # along the line just inside: its projection may be blocked
+                    t = np.array([-h[k, 1], h[k, 0]])
+                    cands.append(_along_line_ref(self, proj[k], t, mask, clearance))
             # Outside two half-planes at once (a corner): both projections together.
             cands.append(p - ((np.maximum(over, 0.0) + _FREE_EPS)[:, None] * h[:, :2]).sum(0)[None])
     if cands:
@@ -1023,8 +1076,13 @@ def nearest_free_ref(self, p, mask=None, clearance=_FREE_EPS):
             return pts[int(np.argmin(d2))].copy()
     if free(p[None])[0]:
         return p.copy()
-    pts = p + _RING
-    ok = free(pts)
+    scale = 1.0
+    for _ in range(12):
+        pts = p + scale * _RING
+        ok = free(pts)
+        if ok.any() or scale * _RING_RADII[-1] > max(reach):
+            break
+        scale *= 2.0
     if not ok.any():
         return p.copy()
     pts = pts[ok]

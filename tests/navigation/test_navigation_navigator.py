@@ -164,6 +164,30 @@ def test_paths_are_annotated_and_the_same_seed_gives_the_same_commands():
     assert entry["points"][0] == [-3.0, 0.0] and entry["points"][-1] == [3.0, 0.0]
 
 
+def test_a_robot_deep_behind_the_penalty_line_drives_out_around_the_ball():
+    # Their penalty: everyone stays 1 m behind the ball on their kicker's side (+x). Our robot
+    # starts 4 m on the wrong side, the ball's keep-out circle in its straight way out and an
+    # opponent standing right across the line from it: it must still go, around the ball.
+    rules = NavigationRules.penalty(FIELD, ours=False)
+    ball = FIELD.penalty_mark(ours=True)
+    line = rules.penalty_line_x + R
+    nav = Navigator(FIELD, rng=np.random.default_rng(1))
+    pos, vel = np.array([line - 4.0, 0.0]), np.zeros(2)
+    opponent = _robot(5, (line + 0.15, 0.0), heading=math.pi)
+    closest = math.inf
+    for k in range(240):
+        world = _world([_robot(1, pos, vel=vel)], [opponent], ball=ball, t=1.0 + k / 60.0)
+        out = nav.step(world, [NavTarget(1, (line + 0.4, 0.5))], rules)
+        (cmd,) = out.commands
+        vel = np.array([cmd.forward, cmd.left])  # heading 0: the robot frame is the world's
+        if k == 0:
+            assert np.hypot(*vel) > 0.0 and math.dist(*out.paths[1][:2]) > 1.0
+        pos = pos + vel / 60.0
+        closest = min(closest, math.dist(pos, ball))
+    assert pos[0] >= line, "behind the penalty line"
+    assert closest >= rules.ball_keepout + R, "kept the ball's keep-out distance"
+
+
 def test_a_target_inside_an_obstacle_is_reported_moved():
     nav = Navigator(FIELD)
     world = _world([_robot(0, (-2.0, 0.0))], [_robot(3, (1.0, 0.0))], ball=(0.0, 2.5))

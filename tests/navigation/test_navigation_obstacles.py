@@ -125,6 +125,34 @@ def test_nearest_free_point():
     np.testing.assert_allclose(box.nearest_free([0.9, 0.2]), [1.0, 0.2], atol=1e-3)
 
 
+def test_nearest_free_crosses_a_half_plane_far_away():
+    # Keep x >= 3 (a penalty line): the point is 5 m on the wrong side, past the 3 m rings.
+    line = [[-1.0, 0.0, -3.0]]
+    plane = ObstacleSet(halfplanes=line)
+    q = plane.nearest_free([-2.0, 0.5], clearance=0.02)
+    assert plane.point_free(q)
+    np.testing.assert_allclose(q, [3.0, 0.5], atol=0.03)
+    # A robot stands right across: the way out slides along the line, just past its disc.
+    blocked = ObstacleSet(circles=[[3.1, 0.5, 0.3]], halfplanes=line)
+    q = blocked.nearest_free([-2.0, 0.5], clearance=0.02)
+    assert blocked.point_free(q)
+    assert q[0] == pytest.approx(3.02)
+    assert abs(q[1] - 0.5) == pytest.approx(np.sqrt(0.32**2 - 0.08**2))
+    # Discs in a row covering the whole line: the way out is past the row's end.
+    wall = ObstacleSet(circles=[[3.0, y, 0.3] for y in np.arange(-1.0, 2.01, 0.4)], halfplanes=line)
+    q = wall.nearest_free([-2.0, 0.5])
+    assert wall.point_free(q) and q[0] >= 3.0 and abs(q[1] - 0.5) > 1.5
+
+
+def test_nearest_free_rings_reach_beyond_3_m():
+    # Inside two overlapping discs, every projection inside the other and the 3 m rings too.
+    pair = ObstacleSet(circles=[[-1.0, 0.0, 4.0], [1.0, 0.0, 4.0]])
+    p = np.array([0.0, 0.1])
+    q = pair.nearest_free(p)
+    assert pair.point_free(q)
+    assert np.hypot(*(q - p)) < 4.5  # the nearest free point is (0, 3.87), 3.77 m away
+
+
 def test_subset_and_labels():
     obs = ObstacleSet(
         circles=[[0, 0, 1.0], [3, 0, 1.0]],

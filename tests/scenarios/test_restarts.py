@@ -446,8 +446,9 @@ def test_their_penalty_puts_our_keeper_on_the_goal_line_between_the_posts():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="navigation: a robot over 3 m on the wrong side of the penalty line whose straight "
-    "way out is blocked (ObstacleSet.nearest_free ignores half-planes) never moves",
+    reason="travel time: robot 3 starts in our defense area, 6.6 m from the penalty line, and "
+    "drives there at the planned STOP speed (1.25 m/s, 5.3 s); NORMAL_START minus READY "
+    "leaves it 4.5 s (it is behind the line 5.3 s after PREPARE; a 6 s prepare passes)",
 )
 def test_their_penalty_keeps_everyone_else_behind_the_ball():
     frames = penalty(YELLOW)

@@ -262,10 +262,17 @@ class Navigator:
             direct[inside] = obs.ray_cast(starts[inside], goals[inside], masks[inside]) >= 1.0
         paths: dict[int, np.ndarray] = {}
         # A robot that starts inside an obstacle (deep in a defense area it must leave, inside a
-        # rule zone that just began) first drives straight to the nearest free point.
+        # rule zone that just began) first drives straight to the nearest free point, unless
+        # another obstacle is on that line (the ball's keep-out circle between it and the
+        # penalty line) or no way out was found: then the planner takes it, whose segments may
+        # leave the obstacles they start in, so it gets out around what is in the way.
         trapped = np.flatnonzero(~direct & ~obs.points_free(starts, masks))
         for i in trapped:
             exit_point = obs.nearest_free(starts[i], masks[i], prm.errt.goal_clearance)
+            if np.array_equal(exit_point, starts[i]):
+                continue
+            if obs.ray_cast(starts[i], exit_point, masks[i] & _free_of(obs, starts[i]))[0] < 1.0:
+                continue
             paths[active[i][0].robot_id] = np.stack([starts[i], exit_point])
             direct[i] = True
         lines = np.stack([starts, goals], axis=1)  # (n, 2, 2): one stack, not one per robot
@@ -386,6 +393,11 @@ class Navigator:
         }
         goals_used = {tg.robot_id: goals[i].copy() for i, (tg, _) in enumerate(active)}
         return NavOutput(tuple(cmds), paths, goals_used, debug)
+
+
+def _free_of(obs: ObstacleSet, p: np.ndarray) -> np.ndarray:
+    """(len(obs),) True for the obstacles that do not contain point p."""
+    return obs.points_free(np.broadcast_to(p, (len(obs), 2)), np.eye(len(obs), dtype=bool))
 
 
 def _aim_point(path: np.ndarray, v_cap: float, a: float, corner_fraction: float):

@@ -46,6 +46,10 @@ _RING = (
     _RING_RADII[:, None, None]
     * np.stack([np.cos(_RING_ANGLES), np.sin(_RING_ANGLES)], axis=-1)[None, :, :]
 ).reshape(-1, 2)
+_RING_REACH = float(_RING_RADII[-1])
+# Times the ring may double when nothing within it is free (a point far outside the keep-in
+# region, or deep on the wrong side of the penalty line): 3 m * 2^11, beyond any field.
+_RING_GROWTH = 12
 _FREE_EPS = 1e-4  # m, how far beyond a boundary a projected point is placed
 _PULL = np.linspace(0.0, 1.0, 33)  # fractions of the way to a ring point, nearest_free's pull-back
 
@@ -174,30 +178,93 @@ def _points_free_kernel(p, masks, rows, circles, boxes, planes, out):
 
 
 @numba.njit(cache=True)
+def _closer(x, y, px, py, best, bx, by, m, circles, boxes, planes):
+    """(best, bx, by) updated with candidate (x, y) when it is free and nearer to p."""
+    d2 = (x - px) ** 2 + (y - py) ** 2
+    if d2 < best and _point_free(x, y, m, circles, boxes, planes):
+        return d2, x, y
+    return best, bx, by
+
+
+@numba.njit(cache=True)
+def _along_line(px, py, qx, qy, tx, ty, m, circles, boxes, planes, clearance, best, bx, by):
+    """`_closer` over the points of the line q + s t (t a unit vector) where it leaves each
+    obstacle (grown by clearance): the ends of every free stretch of the line are among them, so
+    the nearest free point of the line to p is found exactly (p's foot on the line is q)."""
+    C, R, H = circles.shape[0], boxes.shape[0], planes.shape[0]
+    for i in range(C):
+        if not m[i]:
+            continue
+        wx, wy = circles[i, 0] - qx, circles[i, 1] - qy
+        sc = wx * tx + wy * ty  # the centre's foot on the line
+        dn = -wx * ty + wy * tx  # the centre's distance from it
+        r = circles[i, 2] + clearance
+        if dn * dn < r * r:
+            h = math.sqrt(r * r - dn * dn)
+            for s in (sc - h, sc + h):
+                best, bx, by = _closer(
+                    qx + s * tx, qy + s * ty, px, py, best, bx, by, m, circles, boxes, planes
+                )
+    for j in range(R):
+        if not m[C + j]:
+            continue
+        cx, cy, ux, uy = boxes[j, 0], boxes[j, 1], boxes[j, 2], boxes[j, 3]
+        hu, hv = boxes[j, 4] + clearance, boxes[j, 5] + clearance
+        au, av = (qx - cx) * ux + (qy - cy) * uy, -(qx - cx) * uy + (qy - cy) * ux
+        du, dv = tx * ux + ty * uy, -tx * uy + ty * ux
+        lo, hi = -math.inf, math.inf  # the line's stretch inside the box (slab clipping)
+        for a, d, half in ((au, du, hu), (av, dv, hv)):
+            if abs(d) < 1e-12:
+                if abs(a) >= half:
+                    lo, hi = math.inf, -math.inf  # parallel to the slab, outside it
+            else:
+                t1, t2 = (-half - a) / d, (half - a) / d
+                lo, hi = max(lo, min(t1, t2)), min(hi, max(t1, t2))
+        if lo < hi:
+            for s in (lo, hi):
+                best, bx, by = _closer(
+                    qx + s * tx, qy + s * ty, px, py, best, bx, by, m, circles, boxes, planes
+                )
+    for g in range(H):
+        if not m[C + R + g]:
+            continue
+        nd = planes[g, 0] * tx + planes[g, 1] * ty
+        if abs(nd) > 1e-12:  # where the line crosses this half-plane's (inset) boundary
+            s = (planes[g, 2] - clearance - planes[g, 0] * qx - planes[g, 1] * qy) / nd
+            best, bx, by = _closer(
+                qx + s * tx, qy + s * ty, px, py, best, bx, by, m, circles, boxes, planes
+            )
+    return best, bx, by
+
+
+@numba.njit(cache=True)
 def _nearest_free_kernel(px, py, m, circles, boxes, planes, clearance, ring, pull):
     """`ObstacleSet.nearest_free` for one point under mask row m: (x, y).
 
     Candidates in order (the first nearest free one wins): the projections onto each
-    containing disc, onto each containing box's four sides, past each half-plane (and past all
-    of them at once, for a corner); else p itself if free; else the nearest free ring point,
-    pulled back toward p along `pull` (fractions from 0 to 1) as far as it stays free.
+    containing disc, onto each containing box's four sides, past each half-plane and along the
+    line just past each half-plane that p is outside (`_along_line`: the way across may be
+    blocked right at the projection, by a robot behind the penalty line), and past all of them
+    at once, for a corner; else p itself if free; else the nearest free ring point, the ring
+    scaled up until it reaches past every obstacle (p may lie far out), pulled back toward p
+    along `pull` (fractions from 0 to 1) as far as it stays free.
     """
     C, R, H = circles.shape[0], boxes.shape[0], planes.shape[0]
     best, bx, by = math.inf, px, py
     have = False  # any candidate at all (free or not)
+    reach = 0.0  # how far the masked discs and boxes extend from p, or p lies past a plane
     for i in range(C):
         if not m[i]:
             continue
         cx, cy, r = circles[i, 0], circles[i, 1], circles[i, 2]
         dx, dy = px - cx, py - cy
+        reach = max(reach, math.hypot(dx, dy) + r)
         if dx * dx + dy * dy - r * r < 0.0:
             have = True
             n = math.hypot(dx, dy)
             ux, uy = (dx / n, dy / n) if n > 1e-9 else (1.0, 0.0)
             x, y = cx + ux * (r + clearance), cy + uy * (r + clearance)
-            d2 = (x - px) ** 2 + (y - py) ** 2
-            if d2 < best and _point_free(x, y, m, circles, boxes, planes):
-                best, bx, by = d2, x, y
+            best, bx, by = _closer(x, y, px, py, best, bx, by, m, circles, boxes, planes)
     # Each containing box's sides: +u for all boxes, then -u, +v, -v (v = perp(u)).
     for side in range(4):
         for j in range(R):
@@ -206,6 +273,8 @@ def _nearest_free_kernel(px, py, m, circles, boxes, planes, clearance, ring, pul
             cx, cy, ux, uy = boxes[j, 0], boxes[j, 1], boxes[j, 2], boxes[j, 3]
             du = (px - cx) * ux + (py - cy) * uy
             dv = -(px - cx) * uy + (py - cy) * ux
+            if side == 0:
+                reach = max(reach, math.hypot(du, dv) + boxes[j, 4] + boxes[j, 5])
             if not (abs(du) < boxes[j, 4] and abs(dv) < boxes[j, 5]):
                 continue
             have = True
@@ -216,9 +285,7 @@ def _nearest_free_kernel(px, py, m, circles, boxes, planes, clearance, ring, pul
             else:  # on the line through p along v
                 s = hv if side == 2 else -hv
                 x, y = cx + du * ux - s * uy, cy + du * uy + s * ux
-            d2 = (x - px) ** 2 + (y - py) ** 2
-            if d2 < best and _point_free(x, y, m, circles, boxes, planes):
-                best, bx, by = d2, x, y
+            best, bx, by = _closer(x, y, px, py, best, bx, by, m, circles, boxes, planes)
     outside = False
     for h in range(H):
         if m[C + R + h] and planes[h, 0] * px + planes[h, 1] * py - planes[h, 2] > 0.0:
@@ -228,26 +295,31 @@ def _nearest_free_kernel(px, py, m, circles, boxes, planes, clearance, ring, pul
         sx, sy = 0.0, 0.0
         for h in range(H):
             over = planes[h, 0] * px + planes[h, 1] * py - planes[h, 2] if m[C + R + h] else 0.0
+            reach = max(reach, over)
             over = max(over, 0.0)
             x, y = px - (over + clearance) * planes[h, 0], py - (over + clearance) * planes[h, 1]
-            d2 = (x - px) ** 2 + (y - py) ** 2
-            if d2 < best and _point_free(x, y, m, circles, boxes, planes):
-                best, bx, by = d2, x, y
+            best, bx, by = _closer(x, y, px, py, best, bx, by, m, circles, boxes, planes)
+            if over > 0.0:
+                best, bx, by = _along_line(
+                    px, py, x, y, -planes[h, 1], planes[h, 0],
+                    m, circles, boxes, planes, clearance, best, bx, by,
+                )  # fmt: skip
             sx += (over + _FREE_EPS) * planes[h, 0]
             sy += (over + _FREE_EPS) * planes[h, 1]
-        x, y = px - sx, py - sy
-        d2 = (x - px) ** 2 + (y - py) ** 2
-        if d2 < best and _point_free(x, y, m, circles, boxes, planes):
-            best, bx, by = d2, x, y
+        best, bx, by = _closer(px - sx, py - sy, px, py, best, bx, by, m, circles, boxes, planes)
     if have and best < math.inf:
         return bx, by
     if _point_free(px, py, m, circles, boxes, planes):
         return px, py
-    for k in range(ring.shape[0]):
-        x, y = px + ring[k, 0], py + ring[k, 1]
-        d2 = (x - px) ** 2 + (y - py) ** 2
-        if d2 < best and _point_free(x, y, m, circles, boxes, planes):
-            best, bx, by = d2, x, y
+    # Rings out to 3 m, then twice as far each time until they reach past every disc and box.
+    scale = 1.0
+    for _ in range(_RING_GROWTH):
+        for k in range(ring.shape[0]):
+            x, y = px + scale * ring[k, 0], py + scale * ring[k, 1]
+            best, bx, by = _closer(x, y, px, py, best, bx, by, m, circles, boxes, planes)
+        if best < math.inf or scale * _RING_REACH > reach:
+            break
+        scale *= 2.0
     if best == math.inf:
         return px, py  # a world that is all obstacle
     # Pull back toward p along the line: the ring is coarse.
@@ -399,10 +471,13 @@ class ObstacleSet:
         """The free point nearest to p: p itself when free.
 
         First candidates are p's projections onto the boundary of each obstacle that contains it
-        (exact when one obstacle holds p); if none of them is free (overlapping obstacles), rings
-        of points around p out to 3 m, and the nearest free one is pulled back toward p as far as
-        it stays free. Returns p unchanged when no candidate is free (a world that is all
-        obstacle), so the caller always gets a point. mask: optional (len(self),) bool, which
+        (exact when one obstacle holds p), and for each half-plane p is outside, the nearest free
+        point of the line just inside it (the projection may be blocked: a robot standing behind
+        the penalty line); if none of them is free (overlapping obstacles), rings of points
+        around p, out to 3 m and then doubling until they reach past every disc and box, and the
+        nearest free one is pulled back toward p as far as it stays free. Returns p unchanged
+        when no candidate is free (a world that is all obstacle), so the caller always gets a
+        point. mask: optional (len(self),) bool, which
         obstacles count. clearance: how far beyond the boundary a projected point is placed (a
         goal right on a boundary can only be approached from outside; a little room helps).
         """

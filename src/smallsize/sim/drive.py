@@ -79,3 +79,50 @@ def servo_targets(command_local, heading, vel_world, omega, setpoint, limits, dt
         dw = min(max(wc - w, -acc_w * dt), acc_w * dt)
         out[i, 2] = w + dw
     return out
+
+
+# Python's math.radians multiplies by this same constant.
+_DEG = math.pi / 180.0
+# Steepest chip the kicker can do (deg).
+MAX_CHIP_ANGLE_DEG = 80.0
+
+
+@numba.njit(cache=True)
+def robot_inputs(
+    command,
+    present,
+    dribbler_min_rpm,
+    max_kick,
+    max_chip,
+    heading,
+    vel_world,
+    omega,
+    setpoint,
+    limits,
+    dt,
+):
+    """What each robot's firmware makes of the command in effect (N, COMMAND_FIELDS):
+    servo targets (N,3) (see servo_targets), dribbler on (N,), and the kicker armed for this
+    frame: kick speed (N,) (0: not armed; capped by the spec's flat or chip limit) and
+    elevation (N,) rad (a chip above 0 deg, at most MAX_CHIP_ANGLE_DEG). Absent robots do
+    nothing. The comparisons mirror Python's min and max exactly.
+    """
+    n = command.shape[0]
+    local = np.zeros((n, 3))
+    dribbler = np.zeros(n, np.bool_)
+    kick_speed = np.zeros(n)
+    kick_angle = np.zeros(n)
+    for i in range(n):
+        if present[i]:
+            local[i, 0], local[i, 1], local[i, 2] = command[i, 0], command[i, 1], command[i, 2]
+            rpm, speed, angle = command[i, 5], command[i, 3], command[i, 4]
+        else:
+            rpm, speed, angle = 0.0, 0.0, 0.0
+        dribbler[i] = rpm >= dribbler_min_rpm[i]
+        if speed > 0:
+            angle = MAX_CHIP_ANGLE_DEG if angle > MAX_CHIP_ANGLE_DEG else angle
+            cap = max_chip[i] if angle > 0 else max_kick[i]
+            kick_speed[i] = cap if cap < speed else speed
+            kick_angle[i] = (0.0 if angle < 0.0 else angle) * _DEG
+    targets = servo_targets(local, heading, vel_world, omega, setpoint, limits, dt, present)
+    return targets, dribbler, kick_speed, kick_angle

@@ -58,6 +58,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
+import numba
 import numpy as np
 
 from smallsize.proto import ssl_gc_game_event_pb2 as ge_pb2
@@ -99,9 +100,13 @@ class FoulRules:
     placement_interference_s: float = 2.0  # s, longer than this inside is interference
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class FoulContext:
-    """What the detectors need to know about the game beyond the physical truth."""
+    """What the detectors need to know about the game beyond the physical truth.
+
+    The referee builds one every frame (not frozen: that makes it several times cheaper to
+    build); detectors only read it.
+    """
 
     field: FieldGeometry
     rules: FoulRules
@@ -119,16 +124,22 @@ class FoulContext:
     own_sign: dict[int, float]  # team -> +1 if its own goal is at +x
     defense_areas: dict[int, Box]  # team -> its own defense area
     keeper: dict[int, int]  # team -> goalkeeper id
+    present: np.ndarray  # truth rows of the robots on the field, ascending
     placement_team: int = 0  # team placing the ball, 0 unless BALL_PLACEMENT
     placement_target: tuple[float, float] | None = None
     placement_serial: int = 0  # increments with every BALL_PLACEMENT command
-    prev_ball_speed: float = 0.0  # m/s, 3D, in the previous frame
+    prev_ball_vel: np.ndarray = field(default_factory=lambda: np.zeros(3))  # previous frame
     last_touch: RobotKey | None = None  # the robot that touched the ball last (before now)
     rows: dict[RobotKey, int] = field(default_factory=dict)  # present robots -> truth row
 
     @property
     def robot_radius(self) -> float:
         return self.field.max_robot_radius
+
+    @property
+    def prev_ball_speed(self) -> float:
+        """m/s, 3D, in the previous frame (computed only when a detector asks)."""
+        return float(np.linalg.norm(self.prev_ball_vel))
 
 
 class FoulDetector(Protocol):
@@ -173,8 +184,73 @@ def _xy(a) -> tuple[float, float]:
     return (float(a[0]), float(a[1]))
 
 
-def _present_rows(truth: SimTruth) -> np.ndarray:
-    return np.flatnonzero(np.asarray(truth.robot_present, bool))
+# Compiled pre-selections: only the robots they return go on to a detector's exact test (the
+# same scalar arithmetic as before); the slack makes them keep every robot it could accept.
+_SLACK = 1e-6
+
+
+@numba.njit(cache=True)
+def _select_near(pos, rows, ax, ay, bx, by, limit):
+    """The rows (in order) whose robot centre lies within `limit` of segment a-b (a point when
+    a == b), widened by the slack."""
+    out = np.empty(rows.size, np.int64)
+    k = 0
+    vx, vy = bx - ax, by - ay
+    n2 = vx * vx + vy * vy
+    reach = (limit + _SLACK) ** 2 if limit + _SLACK > 0 else -1.0
+    for i in rows:
+        px, py = pos[i, 0] - ax, pos[i, 1] - ay
+        s = min(max((px * vx + py * vy) / n2, 0.0), 1.0) if n2 >= 1e-18 else 0.0
+        dx, dy = px - s * vx, py - s * vy
+        if dx * dx + dy * dy < reach:
+            out[k] = i
+            k += 1
+    return out[:k]
+
+
+@numba.njit(cache=True)
+def _select_near_box(pos, team, rows, boxes, limit):
+    """The rows (in order) whose robot centre lies within `limit` (widened by the slack) of
+    boxes[0] (x_min, x_max, y_min, y_max) for a YELLOW robot, boxes[1] for a BLUE one; inside a
+    box always (its distance is 0, whatever the limit). A NaN box selects nobody."""
+    out = np.empty(rows.size, np.int64)
+    k = 0
+    reach = (max(limit, 0.0) + _SLACK) ** 2
+    for i in rows:
+        b = 0 if team[i] == YELLOW else 1 if team[i] == BLUE else -1
+        if b < 0 or np.isnan(boxes[b, 0]):
+            continue
+        x, y = pos[i, 0], pos[i, 1]
+        dx = max(boxes[b, 0] - x, 0.0, x - boxes[b, 1])
+        dy = max(boxes[b, 2] - y, 0.0, y - boxes[b, 3])
+        if dx * dx + dy * dy < reach:
+            out[k] = i
+            k += 1
+    return out[:k]
+
+
+def _rows_nearer_than(truth: SimTruth, rows: np.ndarray, p, limit: float) -> np.ndarray:
+    """The rows (in order) whose robot centre may lie closer than `limit` to p."""
+    pos = np.asarray(truth.robot_pos, float)
+    return _select_near(pos, rows, p[0], p[1], p[0], p[1], limit)
+
+
+def _rows_near_segment(truth: SimTruth, rows: np.ndarray, a, b, limit: float) -> np.ndarray:
+    """The rows (in order) whose robot centre may lie closer than `limit` to segment a-b."""
+    pos = np.asarray(truth.robot_pos, float)
+    return _select_near(pos, rows, a[0], a[1], b[0], b[1], limit)
+
+
+def _rows_near_opponent_area(
+    truth: SimTruth, rows: np.ndarray, areas: dict[int, Box], limit: float
+) -> np.ndarray:
+    """The rows (in order) whose robot centre may lie within `limit` of the opponent's area."""
+    boxes = np.full((2, 4), np.nan)
+    for k, opp in enumerate((BLUE, YELLOW)):  # the area a YELLOW (BLUE) robot must keep off
+        if (area := areas.get(opp)) is not None:
+            boxes[k] = area.x_min, area.x_max, area.y_min, area.y_max
+    pos = np.asarray(truth.robot_pos, float)
+    return _select_near_box(pos, np.asarray(truth.robot_team, np.int64), rows, boxes, limit)
 
 
 class _TeamLimiter:
@@ -245,7 +321,9 @@ class BotTooFastInStop:
         if not _in_stop_after_grace(ctx):
             return []
         out = []
-        for i in _present_rows(truth):
+        rows = ctx.present
+        vel = np.asarray(truth.robot_vel, float)[rows]
+        for i in rows[np.hypot(vel[:, 0], vel[:, 1]) > ctx.rules.stop_speed - _SLACK]:
             key = (int(truth.robot_team[i]), int(truth.robot_id[i]))
             speed = float(np.hypot(*truth.robot_vel[i]))
             if speed <= ctx.rules.stop_speed or key in self._seen.done:
@@ -287,7 +365,7 @@ class DefenderTooCloseToKickPoint:
             return []
         # The closest offender of each team.
         closest: dict[int, tuple[float, int]] = {}
-        for i in _present_rows(truth):
+        for i in _rows_nearer_than(truth, ctx.present, ball, limit):
             team, rid = int(truth.robot_team[i]), int(truth.robot_id[i])
             if at_kick and team == ctx.kick_team:
                 continue
@@ -319,6 +397,8 @@ class DefenderTooCloseToKickPoint:
 
 def _touching(truth: SimTruth, ctx: FoulContext):
     """(touch, row) for each touch of a present robot this frame, in time order."""
+    if not truth.touches:
+        return []
     out = []
     for touch in sorted(truth.touches, key=lambda x: x.t):
         row = ctx.rows.get((int(touch.team), int(touch.robot_id)))
@@ -400,7 +480,8 @@ class AttackerTooCloseToDefenseArea:
             return []
         out = []
         ball = _xy(truth.ball_pos)
-        for i in _present_rows(truth):
+        reach = ctx.rules.defense_area_distance + ctx.robot_radius
+        for i in _rows_near_opponent_area(truth, ctx.present, ctx.defense_areas, reach):
             team, rid = int(truth.robot_team[i]), int(truth.robot_id[i])
             opp = other_team(team)
             if opp not in ctx.defense_areas or (team, rid) in self._seen.done:
@@ -437,10 +518,12 @@ class BotKickedBallTooFast:
         if not ctx.playing:
             self._window.clear()
             return []
+        touches = _touching(truth, ctx)
+        if not touches and not self._window:
+            return []  # nothing kicked, nothing watched
         limit = ctx.rules.max_ball_speed
         ball_speed = float(np.linalg.norm(truth.ball_vel))
         out = []
-        touches = _touching(truth, ctx)
         if touches:  # a new touch ends the watch on earlier kicks by other robots
             keys = {(int(t.team), int(t.robot_id)) for t, _ in touches}
             self._window = {k: v for k, v in self._window.items() if k in keys}
@@ -493,13 +576,16 @@ class BotDribbledBallTooFar:
             self._start.clear()
             self._reported.clear()
             return []
-        ball = _xy(truth.ball_pos)
         dribbling = np.asarray(truth.robot_dribbling, bool)
+        rows = ctx.present
+        rows = rows[rows < dribbling.size]
+        rows = rows[dribbling[rows]]
+        if rows.size == 0 and not self._start:
+            return []  # nobody dribbles now or did last frame
+        ball = _xy(truth.ball_pos)
         now: set[RobotKey] = set()
         out = []
-        for i in _present_rows(truth):
-            if i >= dribbling.size or not dribbling[i]:
-                continue
+        for i in rows:
             key = (int(truth.robot_team[i]), int(truth.robot_id[i]))
             now.add(key)
             start = self._start.setdefault(key, ball)
@@ -757,7 +843,8 @@ class BotInterferedPlacement:
         limit = ctx.rules.placement_clearance + ctx.robot_radius
         out = []
         inside: set[RobotKey] = set()
-        for i in _present_rows(truth):
+        rows = ctx.present
+        for i in _rows_near_segment(truth, rows, ball, ctx.placement_target, limit):
             team = int(truth.robot_team[i])
             if team == ctx.placement_team:
                 continue

@@ -9,7 +9,6 @@ right moment. The per-sub-step work is in ball_kernels.py (numba).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -31,14 +30,6 @@ _TOUCH_KINDS = (
 )
 
 
-@dataclass
-class KickOrder:
-    """A kicker armed for this frame: it fires when the ball is in its zone."""
-
-    speed: float  # m/s, 3D ball speed added along the kick direction
-    angle: float  # rad above the ground; 0 for a flat kick
-
-
 class Physics:
     """MuJoCo world plus the models MuJoCo does not cover. Owns MjModel and MjData."""
 
@@ -52,6 +43,9 @@ class Physics:
         wall_box: tuple[float, float],
     ) -> None:
         self.m, self.d, self.slots = model, data, slots
+        # Views of MjData's arrays (fixed for its lifetime), to skip the binding's lookups.
+        self._qpos, self._qvel = data.qpos, data.qvel
+        self._ctrl, self._xfrc = data.ctrl, data.xfrc_applied
         self.n = len(slots)
         self.substeps = max(1, round(frame_dt / model.opt.timestep))
         self.h = model.opt.timestep
@@ -71,6 +65,7 @@ class Physics:
         self.geom_to_robot = np.full(model.ngeom, -1)
         self.geom_to_robot[np.array(face_geoms, dtype=int)] = np.arange(self.n)
         self.geom_to_robot[np.array(hull_geoms, dtype=int)] = np.arange(self.n)
+        self._geom_robot = self.geom_to_robot.tolist()  # for the few contacts of a frame
         joints = [ident(joint, f"r{i}x") for i in range(self.n)]
         # Each robot's joints are laid out x, y, yaw consecutively.
         self.robot_q = np.array([model.jnt_qposadr[j] for j in joints], dtype=np.int64)
@@ -103,13 +98,13 @@ class Physics:
     # --- state access -------------------------------------------------------------------
     def robot_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Positions (N,2), headings (N,), velocities (N,2), angular velocities (N,)."""
-        q = self.d.qpos[self._q_rows]
-        v = self.d.qvel[self._v_rows]
+        q = self._qpos[self._q_rows]
+        v = self._qvel[self._v_rows]
         return q[:, :2], q[:, 2], v[:, :2], v[:, 2]
 
     def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
         q, v = self.ball_q, self.ball_v
-        return self.d.qpos[q : q + 3].copy(), self.d.qvel[v : v + 3].copy()
+        return self._qpos[q : q + 3].copy(), self._qvel[v : v + 3].copy()
 
     @property
     def airborne(self) -> bool:
@@ -148,26 +143,26 @@ class Physics:
         self,
         vel_targets: np.ndarray,
         dribbler_on: np.ndarray,
-        kicks: dict[int, KickOrder],
+        kick_speed: np.ndarray,
+        kick_angle: np.ndarray,
     ) -> tuple[list[BallTouch], list[RobotCrash], np.ndarray]:
         """Advance one frame. vel_targets (N,3) world vx, vy, omega for the servos.
 
+        kick_speed (N,) > 0 arms a kicker for this frame: it fires when the ball is in its zone,
+        adding that 3D speed along the kick direction, kick_angle (N,) rad above the ground (0
+        for a flat kick). Both arrays are consumed (a fired kicker is cleared).
         Returns the touches, the new robot-robot crashes, and which robots dribble the ball.
         """
         d = self.d
-        d.ctrl[:] = vel_targets.reshape(-1)
-        pos0 = d.qpos[self._q_rows][:, :2]
-        vel0 = d.qvel[self._v_rows][:, :2]
-        kick_speed = np.zeros(self.n)
-        kick_angle = np.zeros(self.n)
-        for i, order in kicks.items():
-            kick_speed[i], kick_angle[i] = order.speed, order.angle
+        qpos, qvel, xfrc = self._qpos, self._qvel, self._xfrc
+        self._ctrl[:] = vel_targets.reshape(-1)
+        pos0 = qpos[self._q_rows][:, :2]
+        vel0 = qvel[self._v_rows][:, :2]
         touch = np.zeros(self.n, np.int64)
         touch_speed = np.zeros(self.n)
         drib = np.ascontiguousarray(dribbler_on, dtype=np.bool_)
         t0 = self.t
         left = self.substeps
-        qpos, qvel, xfrc = d.qpos, d.qvel, d.xfrc_applied
         while left > 0:
             n = bk.before_substeps(
                 qpos,
@@ -211,7 +206,7 @@ class Physics:
             self.t += n * self.h
         xfrc[self.ball_body] = 0.0
         touches = []
-        for i in np.flatnonzero(touch):
+        for i in np.flatnonzero(touch) if touch.any() else ():
             slot = self.slots[i]
             for bit, kind in _TOUCH_KINDS:
                 if touch[i] & bit:
@@ -223,12 +218,13 @@ class Physics:
         d = self.d
         nc = d.ncon
         pairs: set[int] = set()
-        if nc:
-            r1 = self.geom_to_robot[d.contact.geom1[:nc]]
-            r2 = self.geom_to_robot[d.contact.geom2[:nc]]
-            both = (r1 >= 0) & (r2 >= 0) & (r1 != r2)
-            lo, hi = np.minimum(r1[both], r2[both]), np.maximum(r1[both], r2[both])
-            pairs = set((lo * 1024 + hi).tolist())
+        if not nc and not self._contact_pairs:
+            return []
+        robot = self._geom_robot
+        for g1, g2 in d.contact.geom[:nc].tolist():
+            a, b = robot[g1], robot[g2]
+            if a >= 0 and b >= 0 and a != b:
+                pairs.add(a * 1024 + b if a < b else b * 1024 + a)
         crashes = []
         for key in pairs - self._contact_pairs:
             a, b = divmod(key, 1024)

@@ -5,14 +5,53 @@ Latency and loss may be one figure for every robot or one per robot slot.
 
 from __future__ import annotations
 
-from collections import deque
-
+import numba
 import numpy as np
 
 # A robot that hears nothing for this long stops, as real firmware does.
 COMMAND_TIMEOUT = 0.1  # s
 # Command columns: forward, left, angular, kick_speed, kick_angle_deg, dribbler_rpm.
 COMMAND_FIELDS = 6
+_NO_DRAWS = np.zeros(0)
+
+
+@numba.njit(cache=True)
+def _enqueue(t, slots, commands, draws, loss_prob, latency, due, slot, cmd, n):
+    """Append the rows that are not lost (draws[k] < loss_prob: lost; no draws: none lost)
+    after the n rows in flight; return how many rows are in flight now."""
+    for k in range(slots.shape[0]):
+        s = slots[k]
+        if draws.shape[0] and draws[k] < loss_prob[s]:
+            continue
+        due[n] = t + latency[s]
+        slot[n] = s
+        cmd[n] = commands[k]
+        n += 1
+    return n
+
+
+@numba.njit(cache=True)
+def _deliver(t, due, slot, cmd, n, current, heard, timeout):
+    """Apply the rows due by t in send order (a later command for a robot overrides an earlier
+    one), keep the others in order; return (rows still in flight, commands in effect, fresh)."""
+    kept = 0
+    for k in range(n):
+        if due[k] <= t + 1e-9:
+            current[slot[k]] = cmd[k]
+            heard[slot[k]] = t
+        else:
+            due[kept], slot[kept] = due[k], slot[k]
+            cmd[kept] = cmd[k]
+            kept += 1
+    out = np.zeros_like(current)
+    fresh = np.empty(current.shape[0], np.bool_)
+    for i in range(current.shape[0]):
+        fresh[i] = t - heard[i] <= timeout
+        if fresh[i]:
+            out[i] = current[i]
+        # A kick order acts in the frame its packet arrives, not for as long as it is remembered.
+        current[i, 3] = 0.0
+    return kept, out, fresh
 
 
 class RadioLink:
@@ -30,46 +69,50 @@ class RadioLink:
         if (self.latency < 0).any() or ((self.loss_prob < 0) | (self.loss_prob > 1)).any():
             raise ValueError("radio latency must be >= 0 and loss probability within [0, 1]")
         self.rng = rng
-        # Batches in flight: (due time per row, slots, commands). With one latency for all
-        # robots the batches arrive in the order they were sent; per-robot latencies need a
-        # per-row check (see deliver).
-        self._flight: deque[tuple[np.ndarray, np.ndarray, np.ndarray]] = deque()
+        # Command rows in flight, in the order they were sent: due time, slot, command.
+        self._due = np.zeros(64)
+        self._slot = np.zeros(64, np.int64)
+        self._cmd = np.zeros((64, COMMAND_FIELDS))
+        self._in_flight = 0
         self.current = np.zeros((n_slots, COMMAND_FIELDS))
         self._heard = np.full(n_slots, -np.inf)
         self.lost = 0
 
     def send(self, t: float, slots: np.ndarray, commands: np.ndarray) -> None:
         """Send one frame's commands: slots (k,) and their rows (k, COMMAND_FIELDS)."""
-        if len(slots) == 0:
+        k, n = len(slots), self._in_flight
+        if k == 0:
             return
-        if self.loss_prob.any():
-            kept = self.rng.random(len(slots)) >= self.loss_prob[slots]
-            self.lost += int(len(slots) - kept.sum())
-            slots, commands = slots[kept], commands[kept]
-        if len(slots):
-            self._flight.append((t + self.latency[slots], slots, commands))
+        draws = self.rng.random(k) if self.loss_prob.any() else _NO_DRAWS
+        if n + k > len(self._due):
+            size = 2 * (n + k)
+            self._due = np.resize(self._due, size)
+            self._slot = np.resize(self._slot, size)
+            self._cmd = np.resize(self._cmd, (size, COMMAND_FIELDS))
+        self._in_flight = _enqueue(
+            t,
+            np.asarray(slots, np.int64),
+            np.asarray(commands, float),
+            draws,
+            self.loss_prob,
+            self.latency,
+            self._due,
+            self._slot,
+            self._cmd,
+            n,
+        )
+        self.lost += k - (self._in_flight - n)
 
     def deliver(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(commands (n, COMMAND_FIELDS), fresh (n,) bool) in effect at t; stale rows are 0."""
-        kept: deque = deque()
-        while self._flight:
-            due, slots, commands = self._flight.popleft()
-            arrived = due <= t + 1e-9
-            if arrived.all():
-                # In send order: a later command for the same robot overrides an earlier one.
-                self.current[slots] = commands
-                self._heard[slots] = t
-                continue
-            if arrived.any():
-                self.current[slots[arrived]] = commands[arrived]
-                self._heard[slots[arrived]] = t
-                keep = ~arrived
-                kept.append((due[keep], slots[keep], commands[keep]))
-            else:
-                kept.append((due, slots, commands))
-        self._flight = kept
-        fresh = t - self._heard <= COMMAND_TIMEOUT
-        out = np.where(fresh[:, None], self.current, 0.0)
-        # A kick order acts in the frame its packet arrives, not for as long as it is remembered.
-        self.current[:, 3] = 0.0
+        self._in_flight, out, fresh = _deliver(
+            t,
+            self._due,
+            self._slot,
+            self._cmd,
+            self._in_flight,
+            self.current,
+            self._heard,
+            COMMAND_TIMEOUT,
+        )
         return out, fresh

@@ -240,8 +240,8 @@ def _team_command(yellow_command: int, team: int) -> int:
     return yellow_command + (1 if team == BLUE else 0)
 
 
-def _command_team(command: int) -> int:
-    yellows = {
+_YELLOW_COMMANDS = frozenset(
+    {
         Ref.PREPARE_KICKOFF_YELLOW,
         Ref.PREPARE_PENALTY_YELLOW,
         Ref.DIRECT_FREE_YELLOW,
@@ -249,7 +249,9 @@ def _command_team(command: int) -> int:
         Ref.TIMEOUT_YELLOW,
         Ref.BALL_PLACEMENT_YELLOW,
     }
-    blues = {
+)
+_BLUE_COMMANDS = frozenset(
+    {
         Ref.PREPARE_KICKOFF_BLUE,
         Ref.PREPARE_PENALTY_BLUE,
         Ref.DIRECT_FREE_BLUE,
@@ -257,7 +259,11 @@ def _command_team(command: int) -> int:
         Ref.TIMEOUT_BLUE,
         Ref.BALL_PLACEMENT_BLUE,
     }
-    return YELLOW if command in yellows else BLUE if command in blues else 0
+)
+
+
+def _command_team(command: int) -> int:
+    return YELLOW if command in _YELLOW_COMMANDS else BLUE if command in _BLUE_COMMANDS else 0
 
 
 @dataclass(frozen=True)
@@ -496,13 +502,24 @@ class AutoReferee:
         self._ball_vel = np.zeros(3)
         self._ball_ok = False
         self._prev_ball: np.ndarray | None = None
-        self._prev_ball_speed = 0.0
+        self._prev_ball_vel = _ZERO3
         self._last_touch: _Touch | None = None
         self._max_h = {YELLOW: 0.0, BLUE: 0.0}
         self._touched_since_restart = False
         self._crossed_half = False
         self._too_close: tuple[int, set[int]] = (-1, set())
         self._present_counts = {YELLOW: 0, BLUE: 0}
+        # Who is on the field (counts, rows), kept while the roster arrays (the simulator's,
+        # read-only) and the present mask stay the same: (team array, id array, mask bytes).
+        self._roster: tuple | None = None
+        self._rows: dict[tuple[int, int], int] = {}
+        self._present_rows = np.zeros(0, np.int64)
+        self._sides_key: tuple | None = None
+        self._sides_cache: tuple[dict, dict, dict] = ({}, {}, {})
+        # The Referee message without its per-frame fields, rebuilt when its key changes.
+        self._events_version = 0  # bumped whenever game_events changes
+        self._msg_key: tuple | None = None
+        self._msg_static = b""
         self._manual = False
         self._first = True
         self._status = "Waiting for the kick-off"
@@ -570,16 +587,13 @@ class AutoReferee:
         self._t = max(t, self._t)
         if not trusted:
             truth = _sanitize(truth)
-        present_teams = truth.robot_team[truth.robot_present]
-        self._present_counts = {team: int(np.sum(present_teams == team)) for team in TEAMS}
+        self._update_roster(truth)
         ball = np.asarray(truth.ball_pos, float).reshape(-1)
         vel = np.asarray(truth.ball_vel, float).reshape(-1)
-        self._ball_ok = ball.size >= 3 and bool(np.all(np.isfinite(ball[:3])))
+        self._ball_ok = ball.size >= 3 and _finite3(ball[:3])
         if self._ball_ok:
             self._ball = ball[:3].copy()
-            self._ball_vel = (
-                vel[:3].copy() if vel.size >= 3 and np.all(np.isfinite(vel[:3])) else np.zeros(3)
-            )
+            self._ball_vel = vel[:3].copy() if vel.size >= 3 and _finite3(vel[:3]) else _ZERO3
         self._clocks(dt)
         if self._ball_ok:
             self._track_touches(truth)
@@ -587,8 +601,24 @@ class AutoReferee:
                 self._run_fouls(truth)
         self._flow(truth)
         if self._ball_ok:
-            self._prev_ball = self._ball.copy()
-            self._prev_ball_speed = float(np.linalg.norm(self._ball_vel))
+            self._prev_ball = self._ball  # never changed in place, only replaced
+            self._prev_ball_vel = self._ball_vel  # likewise
+
+    def _update_roster(self, truth: SimTruth) -> None:
+        """Robots on the field per team, and (team, id) -> truth row of each present robot."""
+        team, rid, present = truth.robot_team, truth.robot_id, truth.robot_present
+        mask = present.tobytes()
+        r = self._roster
+        if r is not None and r[0] is team and r[1] is rid and r[2] == mask:
+            return
+        counts = {t: int(np.sum(team[present] == t)) for t in TEAMS}
+        present_rows = np.flatnonzero(present)
+        present_rows.flags.writeable = False  # shared by the frames while it holds
+        rows = {(int(team[i]), int(rid[i])): int(i) for i in present_rows}
+        self._present_counts, self._rows, self._present_rows = counts, rows, present_rows
+        # Only arrays nobody can change in place (the simulator's) may be remembered.
+        fixed = not (team.flags.writeable or rid.flags.writeable)
+        self._roster = (team, rid, mask) if fixed else None
 
     def _clocks(self, dt: float) -> None:
         if self._command in PLAYING and self._stage in HALVES:
@@ -829,19 +859,14 @@ class AutoReferee:
 
     def _kickoff_ready(self, truth: SimTruth) -> bool:
         """Every robot in its own half, but the kicking team may stand in the centre circle."""
-        rad = self.field.max_robot_radius
-        kicker_team = _command_team(self._command)
-        circle = self.field.center_circle_radius
-        for i in np.flatnonzero(truth.robot_present):
-            team = int(truth.robot_team[i])
-            if team not in TEAMS:
-                continue
-            pos = truth.robot_pos[i]
-            if team == kicker_team and float(np.hypot(pos[0], pos[1])) <= circle:
-                continue
-            if self.own_goal_sign(team) * float(pos[0]) < rad - READY_TOLERANCE:
-                return False
-        return True
+        rows = np.flatnonzero(truth.robot_present)
+        team, pos = truth.robot_team[rows], truth.robot_pos[rows]
+        in_circle = (team == _command_team(self._command)) & (
+            np.hypot(pos[:, 0], pos[:, 1]) <= self.field.center_circle_radius
+        )
+        sign = np.where(team == BLUE, self.own_goal_sign(BLUE), self.own_goal_sign(YELLOW))
+        short = sign * pos[:, 0] < self.field.max_robot_radius - READY_TOLERANCE
+        return not (((team == YELLOW) | (team == BLUE)) & ~in_circle & short).any()
 
     def _flow_play(self, truth: SimTruth) -> None:
         if not self._ball_in_play:
@@ -1198,6 +1223,7 @@ class AutoReferee:
             self._action_left = 0.0
         if command in PLAYING:
             self._game_events = []
+            self._events_version += 1
             if self._stage == Ref.NORMAL_FIRST_HALF_PRE:
                 self._stage, self._stage_left = Ref.NORMAL_FIRST_HALF, self.config.half_duration_s
             elif self._stage == Ref.NORMAL_SECOND_HALF_PRE:
@@ -1322,22 +1348,24 @@ class AutoReferee:
         if autoref:
             ev.origin.append(AUTOREF_ORIGIN)
         self._game_events.append(ev)
+        self._events_version += 1
         self._new_events.append(ev)
 
-    def _defense_areas(self, signs: dict[int, float]) -> dict:
-        """Each team's defense area in the vision frame (cached: it changes only at half time)."""
-        key = tuple(sorted(signs.items()))
-        if getattr(self, "_areas_key", None) != key:
-            self._areas_key = key
-            self._areas = {team: defense_area(self.field, s) for team, s in signs.items()}
-        return self._areas
+    def _sides(self) -> tuple[dict, dict, dict]:
+        """Own goal sign, own defense area and goalkeeper of each team (cached: they change
+        only at half time, or when a keeper is changed)."""
+        key = (self._blue_positive, self._teams[YELLOW].goalkeeper, self._teams[BLUE].goalkeeper)
+        if key != self._sides_key:
+            signs = {team: self.own_goal_sign(team) for team in TEAMS}
+            areas = {team: defense_area(self.field, s) for team, s in signs.items()}
+            keepers = {team: tm.goalkeeper for team, tm in self._teams.items()}
+            self._sides_cache, self._sides_key = (signs, areas, keepers), key
+        return self._sides_cache
 
     def _context(self, truth: SimTruth) -> FoulContext:
-        signs = {team: self.own_goal_sign(team) for team in TEAMS}
-        rows = {}
-        for i in np.flatnonzero(truth.robot_present):
-            rows[(int(truth.robot_team[i]), int(truth.robot_id[i]))] = int(i)
+        signs, areas, keepers = self._sides()
         lt = self._last_touch
+        placing = self._command in PLACEMENT
         return FoulContext(
             field=self.field,
             rules=self.config.foul_rules,
@@ -1353,14 +1381,15 @@ class AutoReferee:
             kick_team=self._kick_team,
             kick_serial=self._kick_serial,
             own_sign=signs,
-            defense_areas=self._defense_areas(signs),
-            keeper={team: tm.goalkeeper for team, tm in self._teams.items()},
-            placement_team=self._placer if self._command in PLACEMENT else 0,
-            placement_target=self._target if self._command in PLACEMENT else None,
+            defense_areas=areas,
+            keeper=keepers,
+            present=self._present_rows,
+            placement_team=self._placer if placing else 0,
+            placement_target=self._target if placing else None,
             placement_serial=self._placement_serial,
-            prev_ball_speed=self._prev_ball_speed,
+            prev_ball_vel=self._prev_ball_vel,
             last_touch=(lt.team, lt.robot_id) if lt else None,
-            rows=rows,
+            rows=self._rows,
         )
 
     def _next_command(self) -> int | None:
@@ -1391,11 +1420,11 @@ class AutoReferee:
         )
 
     def _fill_team(self, info: ref_pb2.Referee.TeamInfo, team: int) -> None:
+        """Everything of a TeamInfo but yellow_card_times (they run down every frame)."""
         tm = self._teams[team]
         info.name = tm.name
         info.score = tm.score
         info.red_cards = tm.red_cards
-        info.yellow_card_times.extend(max(int(round(c * 1e6)), 0) for c in tm.card_times)
         info.yellow_cards = tm.yellow_cards
         info.timeouts = 4
         info.timeout_time = 300_000_000
@@ -1408,13 +1437,44 @@ class AutoReferee:
         info.can_place_ball = self._may_place(team) and self.config.placement == "team"
         info.max_allowed_bots = self._max_allowed(team)
 
-    def _message(self) -> ref_pb2.Referee:
+    def _message_key(self) -> tuple:
+        """What the message holds besides its per-frame fields (timestamps, clocks, cards)."""
+        y, b = self._teams[YELLOW], self._teams[BLUE]
+        return (
+            self.config,
+            self._stage,
+            self._command,
+            self._counter,
+            self._command_t,
+            self._target,
+            self._blue_positive,
+            self._pending,
+            self._events_version,
+            self._status,
+            y.name,
+            y.score,
+            y.red_cards,
+            y.yellow_cards,
+            y.goalkeeper,
+            len(y.fouls),
+            y.placement_failures,
+            y.can_place,
+            len(y.card_times),
+            b.name,
+            b.score,
+            b.red_cards,
+            b.yellow_cards,
+            b.goalkeeper,
+            len(b.fouls),
+            b.placement_failures,
+            b.can_place,
+            len(b.card_times),
+        )
+
+    def _static_message(self) -> ref_pb2.Referee:
         m = Ref()
-        t = self._t if self._t is not None else 0.0
         m.source_identifier = self.config.source_identifier
-        m.packet_timestamp = self._us(t)
         m.stage = self._stage
-        m.stage_time_left = int(round(self._stage_left * 1e6))
         m.command = self._command
         m.command_counter = self._counter
         m.command_timestamp = self._us(self._command_t)
@@ -1428,10 +1488,25 @@ class AutoReferee:
         if nxt is not None:
             m.next_command = nxt
         m.game_events.extend(self._game_events)
+        m.status_message = self._status
+        return m
+
+    def _message(self) -> ref_pb2.Referee:
+        """A new message each frame: the cached static part (parsing its bytes is cheaper than
+        copying the message) plus the clocks."""
+        key = self._message_key()
+        if key != self._msg_key:
+            self._msg_static = self._static_message().SerializePartialToString()
+            self._msg_key = key
+        m = Ref.FromString(self._msg_static)
+        m.packet_timestamp = self._us(self._t if self._t is not None else 0.0)
+        m.stage_time_left = int(round(self._stage_left * 1e6))
         m.current_action_time_remaining = (
             int(round(self._action_left * 1e6)) if self._action_active else 0
         )
-        m.status_message = self._status
+        for info, team in ((m.yellow, YELLOW), (m.blue, BLUE)):
+            if times := self._teams[team].card_times:
+                info.yellow_card_times.extend([max(int(round(c * 1e6)), 0) for c in times])
         return m
 
     def _fallback_message(self) -> ref_pb2.Referee:
@@ -1453,6 +1528,15 @@ class AutoReferee:
 
 
 # ---------------------------------------------------------------------------------------------
+
+
+_ZERO3 = np.zeros(3)
+_ZERO3.flags.writeable = False
+
+
+def _finite3(a: np.ndarray) -> bool:
+    x, y, z = a.tolist()
+    return math.isfinite(x) and math.isfinite(y) and math.isfinite(z)
 
 
 def _finite(v) -> bool:

@@ -15,6 +15,7 @@ import logging
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
+from operator import attrgetter
 
 import numpy as np
 
@@ -23,8 +24,8 @@ from smallsize.geom.field import BallModel, ChipModel
 from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
 from smallsize.proto import ssl_vision_wrapper_pb2 as wrapper_pb2
 from smallsize.sim import ball_ground as bg
-from smallsize.sim.drive import limits_row, servo_targets
-from smallsize.sim.physics import KickOrder, Physics
+from smallsize.sim.drive import limits_row, robot_inputs
+from smallsize.sim.physics import Physics
 from smallsize.sim.radio import RadioLink
 from smallsize.sim.realism import Realism, realism_preset
 from smallsize.sim.referee import AutoReferee, RefereeConfig
@@ -37,6 +38,10 @@ from smallsize.world.command import RobotCommand
 log = logging.getLogger(__name__)
 
 TeamSetup = int | RobotSpec | list[RobotSpec]
+# A command's row for the radio, in COMMAND_FIELDS order.
+_COMMAND_ROW = attrgetter(
+    "forward", "left", "angular", "kick_speed", "kick_angle_deg", "dribbler_rpm"
+)
 
 
 @dataclass(frozen=True)
@@ -120,6 +125,8 @@ class Simulator:
         self._slot_team.flags.writeable = False
         self._slot_id.flags.writeable = False
         self._drib_min_rpm = np.array([s.spec.dribbler_min_rpm for s in self.slots])
+        self._max_kick = np.array([s.spec.max_kick_speed for s in self.slots], float)
+        self._max_chip = np.array([s.spec.max_chip_speed for s in self.slots], float)
         self.frame = 0
         self.t = 0.0
         self.rejected_commands = 0
@@ -208,28 +215,24 @@ class Simulator:
         slots, rows = self._pack_commands(commands)
         self.radio.send(self.t, slots, rows)
         active, _ = self.radio.deliver(self.t)
-        active[~self.present] = 0.0
-        local = active[:, :3]
-        dribbler = active[:, 5] >= self._drib_min_rpm
-        kicks: dict[int, KickOrder] = {}
-        for i in np.flatnonzero(active[:, 3] > 0):
-            spec = self.slots[i].spec
-            angle = min(active[i, 4], 80.0)
-            cap = spec.max_chip_speed if angle > 0 else spec.max_kick_speed
-            kicks[int(i)] = KickOrder(min(active[i, 3], cap), math.radians(max(angle, 0.0)))
-        pos, heading, vel, omega = self.physics.robot_state()
-        targets = servo_targets(
-            np.ascontiguousarray(local),
+        _, heading, vel, omega = self.physics.robot_state()
+        targets, dribbler, kick_speed, kick_angle = robot_inputs(
+            active,
+            self.present,
+            self._drib_min_rpm,
+            self._max_kick,
+            self._max_chip,
             heading,
             vel,
             omega,
             self._setpoint,
             self._limits,
             self.frame_dt,
-            self.present,
         )
         self._setpoint = targets
-        touches, crashes, dribbling = self.physics.step_frame(targets, dribbler, kicks)
+        touches, crashes, dribbling = self.physics.step_frame(
+            targets, dribbler, kick_speed, kick_angle
+        )
         self.frame += 1
         self.t = self.frame * self.frame_dt
         truth = self._make_truth(touches, crashes, dribbling)
@@ -241,44 +244,38 @@ class Simulator:
                 self.teleport_ball((*update.ball_teleport, BALL_RADIUS))
                 truth = self._make_truth(touches, crashes, dribbling)
         self._last_truth = truth
-        rows = np.flatnonzero(self.present)
-        packets = self.vision.frame(
-            self.t,
-            truth.ball_pos,
-            True,
-            truth.robot_team[rows],
-            truth.robot_id[rows],
-            truth.robot_pos[rows],
-            truth.robot_heading[rows],
-        )
+        if self.present.all():
+            team, rid, xy, heading = (
+                truth.robot_team,
+                truth.robot_id,
+                truth.robot_pos,
+                truth.robot_heading,
+            )
+        else:
+            rows = np.flatnonzero(self.present)
+            team, rid = truth.robot_team[rows], truth.robot_id[rows]
+            xy, heading = truth.robot_pos[rows], truth.robot_heading[rows]
+        packets = self.vision.frame(self.t, truth.ball_pos, True, team, rid, xy, heading)
         return StepResult(self.t, packets, ref_msg, events, truth)
 
     def _pack_commands(self, commands) -> tuple[np.ndarray, np.ndarray]:
         """Slots and command rows for this frame; bad commands are counted and dropped."""
         slots, rows = [], []
-        index = self._index
+        index, isfinite = self._index, math.isfinite
         for team, cmds in (commands or {}).items():
             for cmd in cmds:
                 slot = index.get((team, cmd.robot_id))
-                if slot is None or not cmd.is_finite():
+                # RobotCommand.is_finite's test: any NaN or infinity makes the sum non-finite.
+                if slot is None or not isfinite(sum(row := _COMMAND_ROW(cmd))):
                     # A command for a robot that does not exist, or with NaN: never applied.
                     self.rejected_commands += 1
                     log.debug("rejected command %r for team %s", cmd, team)
                     continue
                 slots.append(slot)
-                rows.append(
-                    (
-                        cmd.forward,
-                        cmd.left,
-                        cmd.angular,
-                        cmd.kick_speed,
-                        cmd.kick_angle_deg,
-                        cmd.dribbler_rpm,
-                    )
-                )
+                rows.extend(row)  # flat: numpy converts a flat list faster
         if not slots:
             return np.zeros(0, int), np.zeros((0, 6))
-        return np.array(slots), np.array(rows, float)
+        return np.array(slots), np.array(rows, float).reshape(-1, 6)
 
     def truth(self) -> SimTruth:
         return self._last_truth

@@ -8,6 +8,7 @@ ball lies on the carpet) reports it. Noise and missed detections follow the real
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -18,11 +19,19 @@ import numpy as np
 from smallsize.geom import FieldGeometry
 from smallsize.proto import ssl_vision_wrapper_pb2 as wrapper_pb2
 from smallsize.sim.realism import Realism
-from smallsize.sim.truth import YELLOW
+from smallsize.sim.vision_wire import encode_detections
 
 _IMAGE_W, _IMAGE_H = 780, 580
 _PIXELS_PER_M = 100.0
 _NO_BALL = np.zeros((0, 4))
+
+
+@functools.lru_cache(maxsize=None, typed=True)  # typed: True and 1.0 apart
+def _constant(shape: tuple[int, ...], value: bool | float) -> np.ndarray:
+    """A read-only array of one value: no noise, or nothing missed, without a new array."""
+    a = np.full(shape, value, np.bool_ if isinstance(value, bool) else float)
+    a.flags.writeable = False
+    return a
 
 
 @dataclass(frozen=True)
@@ -159,7 +168,7 @@ class VisionEmulator:
         self.frame_dt = frame_dt
         self.geometry_every = geometry_every
         self.frame_number = 0
-        self._pending: deque[tuple[float, bytes | wrapper_pb2.SSL_WrapperPacket]] = deque()
+        self._pending: deque[tuple[float, wrapper_pb2.SSL_WrapperPacket]] = deque()
         self._geometry = field.to_ssl()
 
     def _visible(self, xy: np.ndarray) -> np.ndarray:
@@ -167,45 +176,40 @@ class VisionEmulator:
         dist = np.linalg.norm(xy[:, None, :] - self.cam_pos[None, :, :2], axis=2)
         return dist <= dist.min(axis=1, keepdims=True) + self.realism.camera_overlap
 
-    def capture(
-        self,
-        ball_pos: np.ndarray,
-        ball_present: bool,
-        robot_team: np.ndarray,
-        robot_id: np.ndarray,
-        robot_xy: np.ndarray,
-        robot_heading: np.ndarray,
-    ) -> list[CameraView]:
-        """Every camera's view of an exact state: noise, losses, occlusion, projection."""
+    def _detect(self, ball_pos, ball_present, robot_xy, robot_heading):
+        """Every camera's detections of an exact state: noise, losses, occlusion, projection.
+
+        Returns (robots (cams, n, 5), seen (cams, n), balls (cams, 4), ball_seen (cams,)).
+        """
         r, rng = self.realism, self.rng
         n_cam, n = len(self.cam_ids), len(robot_xy)
         # Draw the randomness here, with numpy's Generator, so a seed replays the same run.
         keep = (
             rng.random((n, n_cam)) >= r.robot_missing_prob
             if r.robot_missing_prob > 0
-            else np.ones((n, n_cam), np.bool_)
+            else _constant((n, n_cam), True)
         )
         noise_xy = (
             rng.normal(0.0, r.robot_pos_sigma, (n_cam, n, 2))
             if r.robot_pos_sigma > 0
-            else np.zeros((n_cam, n, 2))
+            else _constant((n_cam, n, 2), 0.0)
         )
         noise_a = (
             rng.normal(0.0, r.robot_angle_sigma, (n_cam, n))
             if r.robot_angle_sigma > 0
-            else np.zeros((n_cam, n))
+            else _constant((n_cam, n), 0.0)
         )
         ball_keep = (
             rng.random(n_cam) >= r.ball_missing_prob
             if r.ball_missing_prob > 0
-            else np.ones(n_cam, np.bool_)
+            else _constant((n_cam,), True)
         )
         ball_noise = (
             rng.normal(0.0, r.ball_pos_sigma, (n_cam, 2))
             if r.ball_pos_sigma > 0
-            else np.zeros((n_cam, 2))
+            else _constant((n_cam, 2), 0.0)
         )
-        robots, seen, balls, ball_seen = _camera_kernel(
+        return _camera_kernel(
             self.cam_pos,
             np.ascontiguousarray(robot_xy, float),
             np.ascontiguousarray(robot_heading, float),
@@ -224,6 +228,20 @@ class VisionEmulator:
             float(_IMAGE_W),
             float(_IMAGE_H),
         )
+
+    def capture(
+        self,
+        ball_pos: np.ndarray,
+        ball_present: bool,
+        robot_team: np.ndarray,
+        robot_id: np.ndarray,
+        robot_xy: np.ndarray,
+        robot_heading: np.ndarray,
+    ) -> list[CameraView]:
+        """Every camera's view of an exact state (draws from the Generator like a frame)."""
+        robots, seen, balls, ball_seen = self._detect(
+            ball_pos, ball_present, robot_xy, robot_heading
+        )
         return [
             CameraView(
                 int(self.cam_ids[k]),
@@ -232,42 +250,8 @@ class VisionEmulator:
                 robot_id[seen[k]],
                 robots[k][seen[k]],
             )
-            for k in range(n_cam)
+            for k in range(len(self.cam_ids))
         ]
-
-    def encode(
-        self,
-        view: CameraView,
-        t_capture: float,
-        frame_number: int,
-    ) -> wrapper_pb2.SSL_WrapperPacket:
-        """The wrapper packet SSL-Vision would send for this view (mm, rad)."""
-        pkt = wrapper_pb2.SSL_WrapperPacket()
-        pkt.source = wrapper_pb2.SSL_SOURCE_OTHER
-        det = pkt.detection
-        det.frame_number = frame_number
-        det.t_capture = t_capture
-        det.t_sent = t_capture + self.realism.vision_processing
-        det.camera_id = view.camera_id
-        # Plain Python floats: protobuf setters are much slower with numpy scalars.
-        for x, y, px, py in view.balls.tolist():
-            det.balls.add(confidence=1.0, area=80, x=x, y=y, pixel_x=px, pixel_y=py)
-        yellow_add, blue_add = det.robots_yellow.add, det.robots_blue.add
-        height = self.robot_height * 1000.0
-        for team, rid, (x, y, o, px, py) in zip(
-            view.robot_team.tolist(), view.robot_id.tolist(), view.robots.tolist(), strict=True
-        ):
-            (yellow_add if team == YELLOW else blue_add)(
-                confidence=1.0,
-                robot_id=rid,
-                x=x,
-                y=y,
-                orientation=o,
-                pixel_x=px,
-                pixel_y=py,
-                height=height,
-            )
-        return pkt
 
     def frame(
         self, t: float, ball_pos, ball_present, robot_team, robot_id, robot_xy, robot_heading
@@ -275,18 +259,35 @@ class VisionEmulator:
         """Capture at t, queue with latency, return the packets due at t (capture order)."""
         self.frame_number += 1
         due_at = t + self.realism.vision_latency
-        for view in self.capture(
-            ball_pos, ball_present, robot_team, robot_id, robot_xy, robot_heading
-        ):
-            self._pending.append((due_at, self.encode(view, t, self.frame_number)))
+        robots, seen, balls, ball_seen = self._detect(
+            ball_pos, ball_present, robot_xy, robot_heading
+        )
+        buf, ends = encode_detections(
+            self.cam_ids,
+            self.frame_number,
+            t,
+            t + self.realism.vision_processing,
+            robots,
+            seen,
+            np.ascontiguousarray(robot_team, np.int64),
+            np.ascontiguousarray(robot_id, np.int64),
+            balls,
+            ball_seen,
+            self.robot_height * 1000.0,
+        )
+        data, start = buf.tobytes(), 0
+        parse, pending = wrapper_pb2.SSL_WrapperPacket.FromString, self._pending
+        for end in ends.tolist():
+            pending.append((due_at, parse(data[start:end])))
+            start = end
         if self.frame_number % self.geometry_every == 1:
             geo = wrapper_pb2.SSL_WrapperPacket()
             geo.geometry.CopyFrom(self._geometry)
             geo.source = wrapper_pb2.SSL_SOURCE_OTHER
-            self._pending.append((due_at, geo))
+            pending.append((due_at, geo))
         due = []
-        while self._pending and self._pending[0][0] <= t + 1e-9:
-            due.append(self._pending.popleft()[1])
+        while pending and pending[0][0] <= t + 1e-9:
+            due.append(pending.popleft()[1])
         return due
 
 

@@ -25,6 +25,9 @@ WALL_HEIGHT = 0.2  # m, field boundary wall
 # at its centre is the robot's circle, for robot-robot and robot-wall contacts (analytic and
 # cheap; robots move in the plane), and the exact cut-cylinder mesh for the ball only.
 # The ball never touches the carpet in MuJoCo (see ball_ground.py).
+# MuJoCo's midphase (per-body bounding-volume trees) costs more than it prunes in this scene
+# (bodies of one or two geoms, a few walls); without it MuJoCo finds the same contacts in the
+# same order (it sorts midphase contacts to match the all-pairs order): only the speed changes.
 _HULL_GROUP = 1
 _BALL_GROUP = 2
 _WALL_GROUP = 4
@@ -138,7 +141,9 @@ def build_mjcf(field: FieldGeometry, slots: list[RobotSlot], timestep: float) ->
             )
     return f"""
 <mujoco model="smallsize_field">
-  <option timestep="{timestep:.6f}" gravity="0 0 -9.81" integrator="implicitfast"/>
+  <option timestep="{timestep:.6f}" gravity="0 0 -9.81" integrator="implicitfast">
+    <flag midphase="disable"/>
+  </option>
   <size memory="8M"/>
   <asset>{meshes}</asset>
   <default><geom solref="0.004 1" solimp="0.95 0.99 0.001"/></default>

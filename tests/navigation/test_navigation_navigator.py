@@ -36,7 +36,7 @@ def test_stop_keeps_robots_half_a_metre_from_the_ball_and_off_their_defense_area
     nav = Navigator(FIELD)
     world = _world([_robot(0, (-2.0, 0.0))], ball=(1.0, 0.5))
     tg = NavTarget(0, (0.0, 0.0))
-    m = NavigationParams().zone_margin
+    m = NavigationParams().ball_keepout_margin
     # Centre distance to the ball: 0.5 m + robot radius + margin is the edge of the zone.
     edge = 0.5 + R + m
     pts = [(1.0 + edge - 0.01, 0.5), (1.0 + edge + 0.01, 0.5)]
@@ -44,6 +44,7 @@ def test_stop_keeps_robots_half_a_metre_from_the_ball_and_off_their_defense_area
     assert _free(nav, world, tg, NavigationRules(), pts).tolist() == [True, True]
     # Their defense area (x >= 3.5 in Division B) plus 0.2 m during STOP.
     x_da = FIELD.their_defense_area.x_min
+    m = NavigationParams().zone_margin
     pts = [(x_da - 0.2 - R - m + 0.01, 0.0), (x_da - 0.2 - R - m - 0.01, 0.0)]
     assert _free(nav, world, tg, NavigationRules.stop(), pts).tolist() == [False, True]
     assert _free(nav, world, tg, NavigationRules(), pts).tolist() == [True, True]

@@ -98,6 +98,9 @@ class NavigationParams:
     # Kept beyond the rules' zones (ball distance, defense areas, placement, halves), so that
     # tracking error never takes the robot across a rule line.
     zone_margin: float = 0.06
+    # The ball's 0.5 m keep-out gets more: the ball moves (their kicker lines up, it rolls)
+    # and we see it a few frames late, and being inside it is a foul at once.
+    ball_keepout_margin: float = 0.15
     field_margin: float = 0.1  # how far past the field lines a robot centre may go
     wall_margin: float = 0.03  # kept from the boundary wall (also caps field_margin)
     # Planned this far below a rule speed limit (STOP's 1.5 m/s): the robot overshoots commands
@@ -492,7 +495,8 @@ class _Frame:
         if ball_ok and any(tg.avoid_ball for tg, _ in active):
             add_discs([ball[0], ball[1], f.ball_radius + r_self + prm.ball_margin], _BALL)
         if ball_ok and rules.ball_keepout is not None:
-            add_discs([ball[0], ball[1], rules.ball_keepout + r_self + prm.zone_margin], _KEEPOUT)
+            keep = rules.ball_keepout + r_self + prm.ball_keepout_margin
+            add_discs([ball[0], ball[1], keep], _KEEPOUT)
         if rules.center_circle:
             add_discs([0.0, 0.0, f.center_circle_radius + r_self + prm.zone_margin], _CIRCLE)
         boxes = [sweep_box, nav._goals]

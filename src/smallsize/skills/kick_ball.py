@@ -120,6 +120,8 @@ class KickBall(Skill):
         self.kick_speed_seen = 0.0
         self.restart_kick = False  # the kick was a restart's (double-touch rules apply)
         self._using_intercept = False
+        # This restart saw us strike at the ball: if it comes into play, that was our touch.
+        self._struck = False
 
     @property
     def kicked(self) -> bool:
@@ -169,7 +171,8 @@ class KickBall(Skill):
             self.go(S.LINE_UP, "our restart: one touch only", t)
         elif not restart and self.state in (S.LINE_UP, S.STRIKE):
             in_play = ctx.game is not None and ctx.game.phase is Phase.RUNNING
-            if in_play and ball.known and float(np.hypot(*(ball.pos - robot.pos))) < TOUCH + 0.04:
+            near = ball.known and float(np.hypot(*(ball.pos - robot.pos))) < TOUCH + 0.04
+            if in_play and (near or self._struck):
                 # Our touch put the ball in play (a weak kick or a push): that was the
                 # restart's one touch, so no second one now.
                 self._mark_kicked(t, ball, True)
@@ -192,11 +195,14 @@ class KickBall(Skill):
                 or abs(normalize_angle(robot.heading - req.aim)) < self.params.heading_tol
             )
             if req.may_kick and self._lined_up(robot, ball, req) and close and aimed:
+                self._struck = True
                 self.go(S.STRIKE, "lined up behind the ball", t)
         elif self.state == S.STRIKE:
             if self._ball_left(robot, ball):
                 self._mark_kicked(t, ball, restart)
-            elif not req.may_kick or not self._lined_up(robot, ball, req, slack=2.0):
+            elif not self._lined_up(robot, ball, req, slack=2.0):
+                # Once striking, the kick is committed: backing off for a receiver that is not
+                # ready after all pushes the ball half-struck (in play without a kick).
                 self.go(S.LINE_UP, "off the line", t)
 
     def _mark_kicked(self, t: float, ball: BallView, restart: bool) -> None:

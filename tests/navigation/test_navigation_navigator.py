@@ -42,9 +42,10 @@ def test_stop_keeps_robots_half_a_metre_from_the_ball_and_off_their_defense_area
     pts = [(1.0 + edge - 0.01, 0.5), (1.0 + edge + 0.01, 0.5)]
     assert _free(nav, world, tg, NavigationRules.stop(), pts).tolist() == [False, True]
     assert _free(nav, world, tg, NavigationRules(), pts).tolist() == [True, True]
-    # Their defense area (x >= 3.5 in Division B) plus 0.2 m during STOP.
+    # Their defense area (x >= 3.5 in Division B) plus 0.2 m during STOP, with the zone margin
+    # twice (the STOP line is judged at once after its grace).
     x_da = FIELD.their_defense_area.x_min
-    m = NavigationParams().zone_margin
+    m = 2 * NavigationParams().zone_margin
     pts = [(x_da - 0.2 - R - m + 0.01, 0.0), (x_da - 0.2 - R - m - 0.01, 0.0)]
     assert _free(nav, world, tg, NavigationRules.stop(), pts).tolist() == [False, True]
     assert _free(nav, world, tg, NavigationRules(), pts).tolist() == [True, True]

@@ -508,6 +508,9 @@ class _Frame:
         box_kinds.append(np.array([_OWN_DA]))
         da = nav._their_da
         grow_t = grow + rules.their_defense_area_distance
+        if rules.their_defense_area_distance > 0.0:
+            # STOP's 0.2 m line is judged at once after its grace, with noisy vision: more room.
+            grow_t += prm.zone_margin
         boxes.append(np.array([box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow_t)]))
         box_kinds.append(np.array([_THEIR_DA]))
         if rules.placement is not None:

@@ -90,6 +90,20 @@ def test_a_stoppage_ends_the_ban():
     assert not double_touch_forbidden(ctx(w, game(Phase.STOP), shared=shared), 0)
 
 
+def test_a_later_referee_command_ends_the_ban_even_unasked_during_the_stoppage():
+    # Nobody asked during the STOP that followed our kick: the next restart's command counter
+    # still ends the ban (it used to outlive the stoppage and freeze the kicker for good).
+    from dataclasses import replace
+
+    shared = {}
+    w = world(ball=(1.0, 0.0), ours=[robot(0, (0.5, 0.0))])
+    note_restart_kick(ctx(w, shared=shared), 0, (1.0, 0.0))
+    assert double_touch_forbidden(ctx(w, game(), shared=shared), 0)
+    later = replace(game(), command_counter=game().command_counter + 2)
+    assert not double_touch_forbidden(ctx(w, later, shared=shared), 0)
+    assert "restart_kicker" not in shared
+
+
 def test_keep_away_backs_off_and_steps_off_a_rebound():
     r = robot(0, (0.8, 0.0), 0.0)
     w = world(ball=(1.0, 0.0), ours=[r])

@@ -40,10 +40,14 @@ class RestartKick:
     robot_id: int
     t: float
     ball_pos: tuple[float, float]
+    # The referee command the kick belonged to: any later command (STOP, a new restart) ends
+    # the ban even when no tactic asked during the stoppage.
+    command_counter: int | None = None
 
 
 def note_restart_kick(ctx, robot_id: int, ball_xy) -> None:
-    ctx.shared[KEY] = RestartKick(robot_id, ctx.t, (float(ball_xy[0]), float(ball_xy[1])))
+    counter = None if ctx.game is None else ctx.game.command_counter
+    ctx.shared[KEY] = RestartKick(robot_id, ctx.t, (float(ball_xy[0]), float(ball_xy[1])), counter)
 
 
 def double_touch_forbidden(ctx, robot_id: int, ball: BallView | None = None) -> bool:
@@ -52,6 +56,13 @@ def double_touch_forbidden(ctx, robot_id: int, ball: BallView | None = None) -> 
     if not isinstance(rec, RestartKick):
         return False
     game = ctx.game
+    if (
+        game is not None
+        and rec.command_counter is not None
+        and (game.command_counter != rec.command_counter)
+    ):
+        ctx.shared.pop(KEY, None)  # a new command since our kick: the ban ended with it
+        return False
     if game is not None and game.phase in (
         Phase.HALT,
         Phase.STOP,

@@ -30,6 +30,7 @@ from smallsize.perception.perception import Perception
 from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
 from smallsize.skills.one_touch_aim import SHARED_KEY as ONE_TOUCH_KEY
 from smallsize.skills.one_touch_aim import OneTouchParams
+from smallsize.skills.restart import infer_restart_kick
 from smallsize.strategy import DEFAULT_PLAYBOOK, PlaySelector, load_playbook
 from smallsize.strategy.game_states import game_state_name
 from smallsize.strategy.roles import RoleAssigner
@@ -136,6 +137,8 @@ class Team:
         self._active_step: int | None = None
         self._scores = (0, 0)
         self._last_command_counter: int | None = None
+        self._last_phase: Phase | None = None
+        self._last_ours: bool | None = None
         self.frames = 0
 
     # ------------------------------------------------------------------------------------------
@@ -161,6 +164,12 @@ class Team:
         world = self.perception.world(now)
         t = world.t
         game = self.game_tracker.update(referee, world.ball.pos, t)
+        restart_began_play = (
+            self._last_phase in (Phase.FREE_KICK, Phase.KICKOFF)
+            and self._last_ours is True
+            and game.phase is Phase.RUNNING
+        )
+        self._last_phase, self._last_ours = game.phase, game.ours
         self._credit(game, t)
         self.predicates.update(world, game)
         state_name = game_state_name(game.phase.value, game.ours)
@@ -182,6 +191,10 @@ class Team:
             goalie_id=game.our_goalie,
             rng=self._rng_tactics,
         )
+        if restart_began_play:
+            # Whoever put our restart's ball in play may not touch it again, even when no
+            # kicking tactic saw its kick.
+            infer_restart_kick(ctx)
         oroles = assign_opponent_roles(world, game, decision.oroles, previous=self._oroles)
         self._oroles = oroles.robots
         ctx.orole_robots = dict(oroles.robots)

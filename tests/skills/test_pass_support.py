@@ -168,3 +168,17 @@ def test_the_receive_point_is_legal_inside_its_region_and_sticky():
     assert np.allclose(again, p)
     given = ctx(w, shared={"pass_points": {2: (2.2, -0.4)}})
     assert np.allclose(choose_receive_point(given, r, bounds, "flat"), (2.2, -0.4))
+
+
+def test_a_restart_put_in_play_unnoticed_bans_the_robot_that_was_at_the_ball():
+    from smallsize.skills.restart import infer_restart_kick
+
+    shared = {}
+    w = world(ball=(1.05, 0.0), ours=[robot(0, (0.95, 0.0)), robot(1, (3.0, 0.0))])
+    c = ctx(w, game(), shared=shared)
+    assert infer_restart_kick(c) == 0  # robot 0 nudged the ball into play
+    assert double_touch_forbidden(c, 0) and not double_touch_forbidden(c, 1)
+    # Nobody near the ball (the restart's time ran out): nobody is banned.
+    shared.clear()
+    far = ctx(world(ball=(1.0, 0.0), ours=[robot(1, (3.0, 0.0))]), game(), shared=shared)
+    assert infer_restart_kick(far) is None and "restart_kicker" not in shared

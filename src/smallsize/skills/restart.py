@@ -25,6 +25,7 @@ from smallsize.world.state import RobotState
 __all__ = [
     "RestartKick",
     "double_touch_forbidden",
+    "infer_restart_kick",
     "keep_away",
     "note_restart_kick",
 ]
@@ -48,6 +49,33 @@ class RestartKick:
 def note_restart_kick(ctx, robot_id: int, ball_xy) -> None:
     counter = None if ctx.game is None else ctx.game.command_counter
     ctx.shared[KEY] = RestartKick(robot_id, ctx.t, (float(ball_xy[0]), float(ball_xy[1])), counter)
+
+
+def infer_restart_kick(ctx, reach: float = 0.3) -> int | None:
+    """Our restart just came into play without a tactic noting its kick (a robot nudged the
+    ball while positioning, say): the robot of ours nearest the ball, within `reach` m, made
+    the one touch. Notes it and returns its id (None when nobody was that close)."""
+    rec = ctx.shared.get(KEY)
+    game = ctx.game
+    if (
+        isinstance(rec, RestartKick)
+        and game is not None
+        and (rec.command_counter == game.command_counter)
+    ):
+        return None  # already noted by the kicking tactic
+    bp = np.asarray(ctx.world.ball.pos, float)[:2]
+    if not np.all(np.isfinite(bp)):
+        return None
+    near = [
+        (math.hypot(*(r.pos - bp)), r.robot_id)
+        for r in ctx.world.ours
+        if np.all(np.isfinite(r.pos))
+    ]
+    if not near or min(near)[0] > reach:
+        return None
+    robot_id = min(near)[1]
+    note_restart_kick(ctx, robot_id, bp)
+    return robot_id
 
 
 def double_touch_forbidden(ctx, robot_id: int, ball: BallView | None = None) -> bool:

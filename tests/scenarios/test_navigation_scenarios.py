@@ -303,7 +303,10 @@ def test_stop_robot_that_starts_near_the_ball_leaves_within_a_second():
     out_at = next(k for k, d in enumerate(dist) if d >= 0.5)
     assert out_at < 60
     assert min(dist[out_at:]) >= 0.5
-    assert max(dist) < 0.9, "it waits near its target, just outside the zone"
+    # It ends near its target, just outside the zone (with the 0.15 m keep-out margin the
+    # nearest free point lies past the blocking robot, and the way there is a detour of ~1.5 m).
+    assert max(dist[-30:]) < 0.9, "it waits near its target, just outside the zone"
+    assert max(dist) < 1.8
 
 
 def test_target_on_another_robot_stops_beside_it_without_contact():

@@ -301,7 +301,8 @@ def test_our_kickoff_is_kicked_after_normal_start_without_a_double_touch(seed):
 def test_their_kickoff_keeps_us_in_our_half_out_of_the_circle():
     frames = their_kickoff()
     prep, start, window = kickoff_window(frames, Cmd.PREPARE_KICKOFF_YELLOW)
-    assert start - prep <= 3.0 + 0.2, f"NORMAL_START only {start - prep:.2f} s after PREPARE"
+    # Their kick-off also waits for their kicker (it sees the state 3 frames late).
+    assert start - prep <= 3.0 + 0.5, f"NORMAL_START only {start - prep:.2f} s after PREPARE"
     always(
         window,
         lambda f: not in_centre_circle(f).any(),

@@ -174,11 +174,19 @@ def test_a_restart_put_in_play_unnoticed_bans_the_robot_that_was_at_the_ball():
     from smallsize.skills.restart import infer_restart_kick
 
     shared = {}
-    w = world(ball=(1.05, 0.0), ours=[robot(0, (0.95, 0.0)), robot(1, (3.0, 0.0))])
+    ours = [robot(0, (0.95, 0.0)), robot(1, (3.0, 0.0))]
+    # The restart's time ran out with the kicker lined up at a ball at rest: no ban.
+    resting = ctx(world(ball=(1.05, 0.0), ours=ours), game(), shared=shared)
+    assert infer_restart_kick(resting) is None and "restart_kicker" not in shared
+    w = world(ball=(1.05, 0.0), ball_vel=(0.5, 0.0), ours=ours)
     c = ctx(w, game(), shared=shared)
     assert infer_restart_kick(c) == 0  # robot 0 nudged the ball into play
     assert double_touch_forbidden(c, 0) and not double_touch_forbidden(c, 1)
     # Nobody near the ball (the restart's time ran out): nobody is banned.
     shared.clear()
-    far = ctx(world(ball=(1.0, 0.0), ours=[robot(1, (3.0, 0.0))]), game(), shared=shared)
+    far = ctx(
+        world(ball=(1.0, 0.0), ball_vel=(0.5, 0.0), ours=[robot(1, (3.0, 0.0))]),
+        game(),
+        shared=shared,
+    )
     assert infer_restart_kick(far) is None and "restart_kicker" not in shared

@@ -51,10 +51,11 @@ def note_restart_kick(ctx, robot_id: int, ball_xy) -> None:
     ctx.shared[KEY] = RestartKick(robot_id, ctx.t, (float(ball_xy[0]), float(ball_xy[1])), counter)
 
 
-def infer_restart_kick(ctx, reach: float = 0.3) -> int | None:
+def infer_restart_kick(ctx, reach: float = 0.3, moving: float = 0.2) -> int | None:
     """Our restart just came into play without a tactic noting its kick (a robot nudged the
     ball while positioning, say): the robot of ours nearest the ball, within `reach` m, made
-    the one touch. Notes it and returns its id (None when nobody was that close)."""
+    the one touch if the ball moves (faster than `moving` m/s). Notes it and returns its id
+    (None when nobody was that close or the ball lies still: it came into play by the clock)."""
     rec = ctx.shared.get(KEY)
     game = ctx.game
     if (
@@ -64,7 +65,9 @@ def infer_restart_kick(ctx, reach: float = 0.3) -> int | None:
     ):
         return None  # already noted by the kicking tactic
     bp = np.asarray(ctx.world.ball.pos, float)[:2]
-    if not np.all(np.isfinite(bp)):
+    bv = np.asarray(ctx.world.ball.vel, float)[:2]
+    # A ball at rest came into play by the clock, not by a touch: nobody is banned.
+    if not (np.all(np.isfinite(bp)) and math.hypot(*bv) > moving):
         return None
     near = [
         (math.hypot(*(r.pos - bp)), r.robot_id)

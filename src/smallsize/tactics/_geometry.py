@@ -26,7 +26,14 @@ import numpy as np
 from smallsize.geom import FieldGeometry, Rect
 from smallsize.perception.trajectory import BallTrajectory
 from smallsize.strategy.play import Point, Region
-from smallsize.tactics.base import Intent, Tactic, TacticContext, travel_time
+from smallsize.tactics.base import (
+    EST_ACCEL,
+    EST_SPEED,
+    Intent,
+    Tactic,
+    TacticContext,
+    travel_time,
+)
 from smallsize.world.game_state import GameState, Phase
 from smallsize.world.state import RobotState, WorldState
 
@@ -41,6 +48,8 @@ ZONE_MARGIN = 0.05  # m
 # counts as in play, and a referee sampling at 60 Hz sees it one frame later still (up to
 # 6.5 m/s / 60 = 0.11 m more). With 0.05 m, defenders drew DEFENDER_TOO_CLOSE in matches.
 BALL_MARGIN = 0.17  # m
+# Share of the distance to the robot added to a legal spot's cost (`nearest_legal`).
+NEAR_WEIGHT = 0.25
 
 _RING_RADII = np.geomspace(0.03, 6.0, 24)
 _RING_DIRS = np.stack(
@@ -50,6 +59,11 @@ _RING_DIRS = np.stack(
     ],
     axis=1,
 )
+# The ring points around p are p + _RING_OFFSETS (the same floats as adding p to each product).
+_RING_OFFSETS = (_RING_RADII[:, None, None] * _RING_DIRS[None]).reshape(-1, 2)
+# A scalar check (`Zone.ok1`) whose margin to a zone's line is below this asks the NumPy `ok`
+# instead, so that the two can never disagree by rounding (math vs NumPy hypot, 1 ulp).
+_SCALAR_GUARD = 1e-12
 
 
 # ----- robust inputs -----------------------------------------------------------------------------
@@ -74,10 +88,18 @@ def ball_xy(world: WorldState) -> np.ndarray:
     """The ball's ground position, finite and on the carpet (a ball seen out of bounds, or lost,
     must not drag targets off the field)."""
     f = world.field
-    p = finite_xy(world.ball.pos[:2] if world.ball is not None else None)
+    x = y = 0.0  # finite_xy's fallback, inlined (this runs dozens of times a frame)
+    if world.ball is not None:
+        p = world.ball.pos[:2]
+        try:
+            x, y = float(p[0]), float(p[1])
+        except (TypeError, ValueError, IndexError):
+            x = y = 0.0
+        if not (math.isfinite(x) and math.isfinite(y)):
+            x = y = 0.0
     bx = f.half_length + f.boundary_width_goal_line
     by = f.half_width + f.boundary_width
-    return np.array([min(max(p[0], -bx), bx), min(max(p[1], -by), by)])
+    return np.array([min(max(x, -bx), bx), min(max(y, -by), by)])
 
 
 def ball_velocity(world: WorldState) -> np.ndarray:
@@ -113,6 +135,11 @@ def number(call, name: str, default: float) -> float:
 
 def facing(frm, to, fallback: float = 0.0) -> float:
     d = np.asarray(to, float) - np.asarray(frm, float)
+    if d.shape == (2,):  # the usual case, in plain floats (the same numbers, less overhead)
+        dx, dy = float(d[0]), float(d[1])
+        if not (math.isfinite(dx) and math.isfinite(dy)) or math.hypot(dx, dy) < 1e-9:
+            return fallback
+        return math.atan2(dy, dx)
     if not np.all(np.isfinite(d)) or math.hypot(*d) < 1e-9:
         return fallback
     return math.atan2(d[1], d[0])
@@ -122,6 +149,12 @@ def unit(v) -> np.ndarray:
     v = np.asarray(v, float)
     n = math.hypot(*v)
     return v / n if n > 1e-12 else np.zeros(2)
+
+
+def _unit2(dx: float, dy: float) -> tuple[float, float]:
+    """`unit((dx, dy))` in plain floats."""
+    n = math.hypot(dx, dy)
+    return (dx / n, dy / n) if n > 1e-12 else (0.0, 0.0)
 
 
 def closest_on_segment(p, a, b) -> tuple[np.ndarray, float]:
@@ -158,16 +191,20 @@ def shot_target(field: FieldGeometry, p, ours: bool = True) -> np.ndarray:
     """
     p = np.asarray(p, float)
     lo, hi = field.goal_posts(ours)
-    x_line = lo[0]
+    x_line = float(lo[0])
     sign = -1.0 if ours else 1.0  # the goal lies at sign * x
     hw = field.goal_width / 2.0
-    if (p[0] - x_line) * -sign <= 1e-3:
-        return np.array([x_line, float(np.clip(p[1], -hw, hw))])
-    u = unit(lo - p) + unit(hi - p)
-    if abs(u[0]) < 1e-9:
-        return np.array([x_line, float(np.clip(p[1], -hw, hw))])
-    t = (x_line - p[0]) / u[0]
-    return np.array([x_line, float(np.clip(p[1] + t * u[1], -hw, hw))])
+    # Plain floats: the same operations as unit(lo - p) + unit(hi - p) and np.clip, elementwise.
+    px, py = float(p[0]), float(p[1])
+    if (px - x_line) * -sign <= 1e-3:
+        return np.array([x_line, min(max(py, -hw), hw)])
+    ax, ay = _unit2(float(lo[0]) - px, float(lo[1]) - py)
+    bx, by = _unit2(float(hi[0]) - px, float(hi[1]) - py)
+    ux, uy = ax + bx, ay + by
+    if abs(ux) < 1e-9:
+        return np.array([x_line, min(max(py, -hw), hw)])
+    t = (x_line - px) / ux
+    return np.array([x_line, min(max(py + t * uy, -hw), hw)])
 
 
 def goal_cone(field: FieldGeometry, p, ours: bool = True) -> tuple[float, float]:
@@ -210,6 +247,10 @@ class Zone:
     def ok(self, pts: np.ndarray) -> np.ndarray:  # (n, 2) -> (n,) bool
         raise NotImplementedError
 
+    def ok1(self, x: float, y: float) -> bool:
+        """`ok` of the one point (x, y), as plain floats (no NumPy overhead); same answer."""
+        return bool(self.ok(np.array([[x, y]], float))[0])
+
     def project(self, p: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
@@ -227,6 +268,15 @@ class KeepIn(Zone):
             & (pts[:, 0] <= r.x_max + 1e-9)
             & (pts[:, 1] >= r.y_min - 1e-9)
             & (pts[:, 1] <= r.y_max + 1e-9)
+        )
+
+    def ok1(self, x, y):
+        r = self.rect
+        return (
+            x >= r.x_min - 1e-9
+            and x <= r.x_max + 1e-9
+            and y >= r.y_min - 1e-9
+            and y <= r.y_max + 1e-9
         )
 
     def project(self, p):
@@ -252,17 +302,31 @@ class KeepOutRect(Zone):
         )
         return ~inside
 
+    def ok1(self, x, y):
+        r = self.rect
+        return not (
+            x > r.x_min + 1e-9 and x < r.x_max - 1e-9 and y > r.y_min + 1e-9 and y < r.y_max - 1e-9
+        )
+
     def project(self, p):
-        if self.ok(p[None])[0]:
+        x, y = float(p[0]), float(p[1])
+        if self.ok1(x, y):
             return p.copy()
         r = self.rect
-        moves = {
-            "x_min": (abs(p[0] - r.x_min), np.array([r.x_min, p[1]])),
-            "x_max": (abs(r.x_max - p[0]), np.array([r.x_max, p[1]])),
-            "y_min": (abs(p[1] - r.y_min), np.array([p[0], r.y_min])),
-            "y_max": (abs(r.y_max - p[1]), np.array([p[0], r.y_max])),
+        dist = {
+            "x_min": abs(x - r.x_min),
+            "x_max": abs(r.x_max - x),
+            "y_min": abs(y - r.y_min),
+            "y_max": abs(r.y_max - y),
         }
-        return min((moves[e] for e in self.exits), key=lambda m: m[0])[1]
+        best = min(self.exits, key=dist.__getitem__)  # the first of equal ones, as before
+        if best == "x_min":
+            return np.array([r.x_min, y])
+        if best == "x_max":
+            return np.array([r.x_max, y])
+        if best == "y_min":
+            return np.array([x, r.y_min])
+        return np.array([x, r.y_max])
 
 
 @dataclass(frozen=True)
@@ -275,6 +339,13 @@ class KeepOutCircle(Zone):
 
     def ok(self, pts):
         return np.hypot(*(pts - np.asarray(self.center)).T) >= self.radius - 1e-9
+
+    def ok1(self, x, y):
+        lim = self.radius - 1e-9
+        d = math.hypot(x - self.center[0], y - self.center[1])
+        if abs(d - lim) > _SCALAR_GUARD:
+            return d >= lim
+        return Zone.ok1(self, x, y)  # on the line to rounding: NumPy's hypot decides
 
     def project(self, p):
         c = np.asarray(self.center)
@@ -293,6 +364,13 @@ class HalfPlane(Zone):
 
     def ok(self, pts):
         return pts @ np.asarray(self.normal) <= self.offset + 1e-9
+
+    def ok1(self, x, y):
+        lim = self.offset + 1e-9
+        s = x * self.normal[0] + y * self.normal[1]
+        if abs(s - lim) > _SCALAR_GUARD:
+            return s <= lim
+        return Zone.ok1(self, x, y)  # on the line to rounding: NumPy's product decides
 
     def project(self, p):
         n = np.asarray(self.normal, float)
@@ -423,7 +501,7 @@ def _rule_zones(ctx: TacticContext, goalie: bool, kicker: bool) -> list[Zone]:
     return zones
 
 
-def nearest_legal(p, zones: list[Zone], near=None, near_weight: float = 0.25) -> np.ndarray:
+def nearest_legal(p, zones: list[Zone], near=None, near_weight: float = NEAR_WEIGHT) -> np.ndarray:
     """The point nearest p that every zone allows (p itself when it is legal).
 
     Candidates: p, its projection onto each zone, a chain of alternating projections, and rings
@@ -435,29 +513,46 @@ def nearest_legal(p, zones: list[Zone], near=None, near_weight: float = 0.25) ->
     always a finite point on the field.
     """
     p = finite_xy(p)
-    pts = p[None]
-    if all(z.ok(pts)[0] for z in zones):
+    if _legal1(p, zones):
         return p
+    return _pick(p, _candidates(p, zones), zones, near, near_weight)
+
+
+def _legal1(p: np.ndarray, zones: list[Zone]) -> bool:
+    x, y = float(p[0]), float(p[1])
+    return all(z.ok1(x, y) for z in zones)
+
+
+def _candidates(p: np.ndarray, zones: list[Zone]):
+    """`nearest_legal`'s candidates for an illegal p that break no zone, in order, with their
+    distances to p; None when none does. Independent of `near`: one robot's answer serves
+    every robot asking for the same p this frame (see `legalize`)."""
     cands = [p] + [z.project(p) for z in zones]
     q = p.copy()
     for _ in range(4):
         for z in zones:
-            if not z.ok(q[None])[0]:
+            if not z.ok1(float(q[0]), float(q[1])):
                 q = z.project(q)
     cands.append(q)
-    rings = (p + _RING_RADII[:, None, None] * _RING_DIRS[None]).reshape(-1, 2)
-    allc = np.vstack([np.array(cands), rings])
+    allc = np.vstack([np.array(cands), p + _RING_OFFSETS])
     good = np.ones(len(allc), bool)
     for z in zones:
         good &= z.ok(allc)
     if not good.any():
+        return None
+    c = allc[good]
+    return c, np.hypot(*(c - p).T)
+
+
+def _pick(p: np.ndarray, found, zones: list[Zone], near, near_weight: float) -> np.ndarray:
+    """The cheapest of `_candidates` (p's distance plus `near_weight` times near's)."""
+    if found is None:
         return zones[0].project(p) if zones else p
-    idx = np.flatnonzero(good)
-    cost = np.hypot(*(allc[idx] - p).T)
+    c, cost = found
     if near is not None:
         r = finite_xy(near, fallback=p)
-        cost = cost + near_weight * np.hypot(*(allc[idx] - r).T)
-    return allc[idx[np.argmin(cost)]].copy()
+        cost = cost + near_weight * np.hypot(*(c - r).T)
+    return c[np.argmin(cost)].copy()
 
 
 def legal_mask(points, zones: list[Zone]) -> np.ndarray:
@@ -475,13 +570,38 @@ def legalize(
     """p moved to the nearest point the rules allow this robot now (on the robot's side of a
     forbidden zone when `robot`, a RobotState, is given)."""
     near = robot.pos if robot is not None else None
-    return nearest_legal(p, rule_zones(ctx, goalie=goalie, kicker=kicker), near=near)
+    zones = rule_zones(ctx, goalie=goalie, kicker=kicker)
+    # nearest_legal(p, zones, near=near), with the candidates of an illegal p computed once per
+    # frame: role assignment and the tactic's step ask for the same p with different robots.
+    p = finite_xy(p)
+    if _legal1(p, zones):
+        return p
+    cache = frame_cache(ctx)
+    key = ("legal", goalie, kicker, p.tobytes())
+    if key not in cache:
+        cache[key] = _candidates(p, zones)
+    return _pick(p, cache[key], zones, near, NEAR_WEIGHT)
+
+
+_AREAS: dict[int, tuple[FieldGeometry, Rect]] = {}
+
+
+def our_defense_area(field: FieldGeometry) -> Rect:
+    """`field.our_defense_area`, built once per field object (the field is frozen)."""
+    hit = _AREAS.get(id(field))
+    if hit is not None and hit[0] is field:
+        return hit[1]
+    if len(_AREAS) >= 64:
+        _AREAS.clear()
+    area = field.our_defense_area
+    _AREAS[id(field)] = (field, area)
+    return area
 
 
 def outside_our_area_along(field: FieldGeometry, p, origin, margin: float) -> np.ndarray:
     """If p is inside our defense area grown by `margin`, the point where the ray from
     `origin` through p leaves it (keeps a defender on its line to the goal); else p."""
-    a = field.our_defense_area
+    a = our_defense_area(field)
     x1, y1 = a.x_max + margin, a.y_max + margin
     p, o = np.asarray(p, float), np.asarray(origin, float)
     if not (p[0] < x1 and abs(p[1]) < y1):
@@ -501,6 +621,15 @@ def outside_our_area_along(field: FieldGeometry, p, origin, margin: float) -> np
 
 
 # ----- the base of the positioning tactics -------------------------------------------------------
+
+
+def travel_times(robots, targets: np.ndarray) -> np.ndarray:
+    """`base.travel_time(robot, target)` (no heading) of each robot to its row of targets,
+    vectorised: elementwise the same operations, so the same floats."""
+    pos = np.array([r.pos for r in robots], float).reshape(-1, 2)
+    d = np.hypot(*(targets - pos).T)
+    ramp = EST_SPEED**2 / EST_ACCEL
+    return np.where(d < ramp, 2 * np.sqrt(d / EST_ACCEL), d / EST_SPEED + EST_SPEED / EST_ACCEL)
 
 
 class PositioningTactic(Tactic):
@@ -563,6 +692,17 @@ class PositioningTactic(Tactic):
 
     def estimated_time(self, ctx: TacticContext, robot: RobotState) -> float:
         return travel_time(robot, self._cached_place(ctx, robot))
+
+    def estimated_times(self, ctx: TacticContext, robots) -> np.ndarray:
+        """`estimated_time` of each robot at once (role assignment asks this): the same
+        numbers, the same `_cached_place` calls in the same order, one vectorised
+        `travel_time`."""
+        if type(self).estimated_time is not PositioningTactic.estimated_time:
+            return np.array([float(self.estimated_time(ctx, r)) for r in robots], float)
+        if len(robots) == 0:
+            return np.zeros(0)
+        targets = np.array([self._cached_place(ctx, r) for r in robots], float).reshape(-1, 2)
+        return travel_times(robots, targets)
 
 
 def region_points(region, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -629,6 +769,7 @@ __all__ = [
     "legal_mask",
     "legalize",
     "nearest_legal",
+    "our_defense_area",
     "number",
     "outside_our_area_along",
     "region_center",

@@ -22,6 +22,7 @@ from smallsize.tactics._geometry import (
     PositioningTactic,
     ball_xy,
     goal_cone,
+    our_defense_area,
     outside_our_area_along,
     robot_radius,
 )
@@ -67,7 +68,7 @@ def _shadow(ball: np.ndarray, pos: np.ndarray, radius: float, ref: float):
 
 def entry_point(field, ball: np.ndarray, aim: np.ndarray, margin: float) -> np.ndarray:
     """Where the segment ball -> aim first enters our defense area grown by `margin`."""
-    a = field.our_defense_area
+    a = our_defense_area(field)
     x1, y1 = a.x_max + margin, a.y_max + margin
     if ball[0] < x1 and abs(ball[1]) < y1:
         return outside_our_area_along(field, ball, field.our_goal_center, margin)

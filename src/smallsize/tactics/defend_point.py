@@ -10,6 +10,7 @@ of the ball toward our goal.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -39,6 +40,14 @@ class DefendPointParams:
     area_margin: float = 0.05  # m kept outside our defense area beyond the robot radius
 
 
+@functools.lru_cache(maxsize=8)
+def _line_steps(n: int) -> np.ndarray:
+    """np.linspace(0, 1, n) as a read-only (n, 1) column, built once per n."""
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    s.flags.writeable = False
+    return s
+
+
 def defend_point_target(
     ctx: TacticContext,
     center: np.ndarray,
@@ -53,7 +62,7 @@ def defend_point_target(
     c_goal = math.hypot(*(center - goal))
     aim = shot_target(f, ball)
     # 1. Spots on the shot line from the ball to where it would enter the goal.
-    s = np.linspace(0.0, 1.0, params.line_samples)[:, None]
+    s = _line_steps(params.line_samples)
     line = ball[None] + s * (aim - ball)[None]
     d_c = np.hypot(*(line - center).T)
     d_g = np.hypot(*(line - goal).T)

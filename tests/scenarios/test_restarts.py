@@ -477,15 +477,14 @@ def test_timeout_our_robots_stop_where_they_are(command):
     before = [f for f in frames if f.t < window[0].t]
     if command == Cmd.TIMEOUT_BLUE:
         assert speeds(before[-1]).max() > 0.3, "nobody was moving: the test would prove nothing"
-    # The rules allow anything in a timeout. Our team stops where it is (team_timeout.ply): at
-    # rest within 1 s, no kicks, and never faster than in STOP (people walk onto the field).
-    field_robots = window[0].ids != GOALIE
-
+    # The rules allow anything in a timeout. Our team stops where it is (team_timeout.ply),
+    # the keeper too: at rest within 1 s, no kicks, and never faster than in STOP (people walk
+    # onto the field).
     def field_speed(f):
-        return speeds(f)[field_robots].max()
+        return speeds(f).max()
 
     always(window, lambda f: speeds(f).max() <= 1.5, "at most STOP speed in a timeout")
-    rest = eventually(window, lambda f: field_speed(f) < 0.05, "every field robot at rest")
+    rest = eventually(window, lambda f: field_speed(f) < 0.05, "every robot at rest")
     assert rest.t - window[0].t <= 1.0, f"at rest only after {rest.t - window[0].t:.2f} s"
     always(between(window, rest.t), lambda f: field_speed(f) < 0.1, "staying at rest")
     always(

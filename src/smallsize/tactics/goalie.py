@@ -323,9 +323,16 @@ class Goalie(Tactic):
         f = ctx.world.field
         prm = self.params
         ball = ball_xy(ctx.world)
-        if ctx.game.phase is Phase.HALT:
+        if ctx.game.phase in (Phase.HALT, Phase.TIMEOUT):
+            # A timeout stops the team where it is (plays/team_timeout.ply), the keeper too.
             p = finite_xy(robot.pos)
-            return Intent((float(p[0]), float(p[1])), heading=None, label="goalie halt")
+            label = "goalie halt" if ctx.game.phase is Phase.HALT else "goalie timeout"
+            return Intent(
+                (float(p[0]), float(p[1])),
+                heading=None,
+                allow_own_defense_area=True,
+                label=label,
+            )
         new = self._next_state(ctx, robot)
         if new is not GoalieState.INTERCEPT:
             self._intercept = None

@@ -36,7 +36,7 @@ from smallsize.strategy.game_states import game_state_name
 from smallsize.strategy.roles import RoleAssigner
 from smallsize.strategy.selection import CreditEvent, TacticStatus
 from smallsize.tactics import registry as tactic_registry
-from smallsize.tactics.actuation import actuate, nav_target
+from smallsize.tactics.actuation import actuate, nav_target, step_tactic
 from smallsize.tactics.base import Intent, Tactic, TacticContext
 from smallsize.tactics.signals import PassBoard
 from smallsize.world.command import RobotCommand
@@ -215,14 +215,14 @@ class Team:
         if goalie is not None:
             if self._goalie is None:
                 self._goalie = tactic_registry.build_named("goalie")
-            intents[goalie.robot_id] = self._safe_step(self._goalie, ctx, goalie)
+            intents[goalie.robot_id] = step_tactic(self._goalie, ctx, goalie)
             labels[goalie.robot_id] = "goalie"
         for number, robot_id in self._assignment.items():
             robot = world.our_robot(robot_id)
             if robot is None:
                 continue
             tactic = self._roles[number]
-            intents[robot_id] = self._safe_step(tactic, ctx, robot)
+            intents[robot_id] = step_tactic(tactic, ctx, robot)
             labels[robot_id] = f"{number}:{tactic.describe()}"
         active = decision.active_role
         self._active_step = decision.step
@@ -272,14 +272,6 @@ class Team:
             calls[role.number] = call
         self._roles, self._calls = roles, calls
         self._assignment = {n: r for n, r in self._assignment.items() if n in roles}
-
-    def _safe_step(self, tactic: Tactic, ctx: TacticContext, robot) -> Intent:
-        """A tactic that fails must not stop the team: the robot holds still, and it is logged."""
-        try:
-            return tactic.step(ctx, robot)
-        except Exception:  # noqa: BLE001 - keep the control loop alive
-            log.exception("tactic %s failed for robot %d", tactic.describe(), robot.robot_id)
-            return Intent(pos=tuple(robot.pos), heading=robot.heading, label="error")
 
     def _navigate(self, world, game, intents, rules):
         if game.phase is Phase.HALT:

@@ -118,7 +118,7 @@ def test_a_failing_tactic_does_not_stop_the_opponent(monkeypatch, caplog):
 
     monkeypatch.setattr(Shoot, "step", broken)
     opp = ScriptedOpponent("naive", YELLOW, FIELD)
-    with caplog.at_level(logging.ERROR, logger="smallsize.sim.opponents.base"):
+    with caplog.at_level(logging.ERROR, logger="smallsize.tactics.actuation"):
         for truth in ts:
             cmds = opp.step(truth, referee(goalie=0))
     # Robot 1 is the attacker (robot 0 keeps goal): its shoot tactic failed, yet both robots

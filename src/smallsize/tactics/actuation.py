@@ -1,18 +1,33 @@
-"""From tactics' Intents to navigation targets, and back to full robot commands.
+"""From tactics to Intents to navigation targets, and back to full robot commands.
 
-Navigation turns each Intent's target into a velocity command; the kicker and dribbler parts of
-the Intent are added back here, switched off while the rules forbid playing the ball (STOP and
-the prepare phases), except the dribbler of our own ball placer.
+`step_tactic` runs one robot's tactic for the frame (a failing tactic holds that robot still and
+is logged, so the control loop goes on). Navigation turns each Intent's target into a velocity
+command; the kicker and dribbler parts of the Intent are added back here, switched off while the
+rules forbid playing the ball (STOP and the prepare phases), except the dribbler of our own ball
+placer.
 """
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Iterable, Mapping
 
 from smallsize.navigation.navigator import NavTarget
 from smallsize.tactics.base import Intent
 from smallsize.world.command import RobotCommand
 from smallsize.world.game_state import GameState, Phase
+
+log = logging.getLogger(__name__)
+
+
+def step_tactic(tactic, ctx, robot) -> Intent:
+    """tactic.step(ctx, robot); if it raises, the robot holds still this frame (logged)."""
+    try:
+        return tactic.step(ctx, robot)
+    except Exception:  # noqa: BLE001 - a failing tactic must not stop the team or the match
+        name = tactic.describe() if hasattr(tactic, "describe") else type(tactic).__name__
+        log.exception("tactic %s failed for robot %d", name, robot.robot_id)
+        return Intent(pos=tuple(robot.pos), heading=robot.heading, label="error")
 
 
 def nav_target(robot_id: int, intent: Intent, is_goalie: bool) -> NavTarget:

@@ -28,7 +28,7 @@ from smallsize.sim.scenario import world_from_truth
 from smallsize.strategy import parse_play
 from smallsize.strategy.play import TacticCall
 from smallsize.tactics import registry
-from smallsize.tactics.actuation import actuate, nav_target
+from smallsize.tactics.actuation import actuate, nav_target, step_tactic
 from smallsize.tactics.base import Intent, TacticContext
 from smallsize.world.command import RobotCommand
 from smallsize.world.game_state import GameStateTracker, Phase
@@ -93,7 +93,7 @@ class ScriptedOpponent:
         intents: dict[int, Intent] = {}
         if goalie is not None:
             keeper = self._tactic(goalie.robot_id, "goalie", _call("goalie"))
-            intents[goalie.robot_id] = self._safe_step(keeper, ctx, goalie)
+            intents[goalie.robot_id] = step_tactic(keeper, ctx, goalie)
         attacker = self._choose_attacker(field_robots, ball)
         hl, hw = self.field.half_length, self.field.half_width
         our_restart = game.ours is True and game.phase in (
@@ -125,7 +125,7 @@ class ScriptedOpponent:
                 tactic = self._tactic(
                     rid, f"spot{k}", _call(f"position_for_start {{{x:.2f} {y:.2f}}}")
                 )
-            intents[rid] = self._safe_step(tactic, ctx, robot)
+            intents[rid] = step_tactic(tactic, ctx, robot)
         kicker = attacker.robot_id if attacker is not None else None
         rules = navigation_rules(game, world, kicker)
         if game.phase is Phase.HALT:
@@ -140,15 +140,6 @@ class ScriptedOpponent:
             log.exception("opponent navigation failed; its robots stop this frame")
             return [RobotCommand(t.robot_id) for t in targets]
         return actuate(out.commands, intents, game)
-
-    @staticmethod
-    def _safe_step(tactic, ctx, robot) -> Intent:
-        """A failing tactic must not stop the match: that robot holds still, and it is logged."""
-        try:
-            return tactic.step(ctx, robot)
-        except Exception:  # noqa: BLE001 - keep the match going
-            log.exception("opponent tactic %s failed for robot %d", tactic.name, robot.robot_id)
-            return Intent(pos=tuple(robot.pos), heading=robot.heading, label="error")
 
     def _choose_attacker(self, robots, ball):
         """The robot nearest the ball, kept unless another is clearly nearer (no flicker)."""

@@ -210,6 +210,39 @@ def test_commands_in_the_filter_track_our_accelerating_robot_without_lag():
     assert results["with"] < 0.5 * results["without"]
 
 
+def test_commands_in_the_filter_track_our_turning_robot_heading():
+    """A robot swinging its heading back and forth (as when it aims with the ball): the
+    heading filter follows the commanded turn instead of lagging behind it."""
+    alpha, dt = 60.0, 0.001
+
+    def omega_cmd(t):
+        return 3.0 if int(t / 0.25) % 2 == 0 else -3.0
+
+    results = {}
+    for name, color in (("with", BLUE), ("without", YELLOW)):
+        per = Perception(BLUE, vision_latency=0.0, radio_latency=0.0)
+        rng = np.random.default_rng(5)
+        th, w, t_sim, errs = 0.0, 0.0, 0.0, []
+        for k in range(120):
+            t = k * FRAME
+            while t_sim < t - 1e-12:  # the robot: omega ramps toward the command
+                target = omega_cmd(t_sim)
+                w += max(-alpha * dt, min(alpha * dt, target - w))
+                th += w * dt
+                t_sim += dt
+            if color == BLUE:
+                per.record_command(RobotCommand(2, angular=omega_cmd(t)), t_sent=t)
+            r = (2, 0.5 + rng.normal(0, 0.0013), rng.normal(0, 0.0013), th + rng.normal(0, 0.01))
+            per.process(packet(0, t, **{"blue" if color == BLUE else "yellow": [r]}))
+            world = per.world_at_capture()
+            robots = world.ours if color == BLUE else world.theirs
+            if k >= 30:
+                errs.append(abs(math.remainder(robots[0].heading - th, 2 * math.pi)))
+        results[name] = float(np.mean(errs))
+    assert results["with"] < 0.01
+    assert results["with"] < 0.5 * results["without"]
+
+
 def test_team_normalization_puts_our_goal_at_minus_x():
     per = Perception(BLUE)
     for k in range(10):

@@ -284,9 +284,11 @@ def correct(
                     xm[row, m, 1, 1] = vy0 * vs
                     xm[row, m, 0, 2] = 0.0
                     xm[row, m, 1, 2] = 0.0
-            if commanded and p[P_CMD_IN_FILTER] > 0.0:
+            use_cmd = commanded and p[P_CMD_IN_FILTER] > 0.0
+            sth, sw = 0.0, 0.0
+            if use_cmd:
                 n = cmd_n[row]
-                sx, sy, _, svx, svy, _ = replay(
+                sx, sy, sth, svx, svy, sw = replay(
                     px0, py0, th[row], vx0, vy0, om[row], tt[row], t, cmd_t[row], cmd_v[row], n, p
                 )
                 dpx = sx - (px0 + vx0 * h)
@@ -296,9 +298,13 @@ def correct(
                     xm[row, m, 1, 0] += dpy
                     xm[row, m, 0, 1] += svx - vx0
                     xm[row, m, 1, 1] += svy - vy0
-            # heading: constant turn rate
-            th[row] = _wrap(th[row] + om[row] * h * ds)
-            om[row] *= vs
+            # heading: our commanded turn (the same replay), else a constant turn rate
+            if use_cmd:
+                th[row] = _wrap(sth)
+                om[row] = sw
+            else:
+                th[row] = _wrap(th[row] + om[row] * h * ds)
+                om[row] *= vs
             qa = p[P_ALPHA_PSD_MAN] if man_a[row] else p[P_ALPHA_PSD]
             a0, a1, a2 = pa[row, 0], pa[row, 1], pa[row, 2]
             pa[row, 0] = a0 + 2.0 * h * a1 + h * h * a2 + qa * h * h * h / 3.0

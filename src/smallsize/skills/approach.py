@@ -30,6 +30,7 @@ from smallsize.skills.base import Skill, make_intent
 from smallsize.skills.legal import DEFAULT as DEFAULT_LEGAL
 from smallsize.skills.legal import LegalParams, is_goalie, legal_point, rule_speed, waiting_spot
 from smallsize.tactics.base import Intent
+from smallsize.world.game_state import Phase
 from smallsize.world.state import RobotState
 
 __all__ = ["Approach", "ApproachParams", "ApproachState"]
@@ -64,6 +65,9 @@ class ApproachParams:
     # The touch target must lie this close to where it is wanted (m), else the spot counts as
     # illegal (in a defense area, beyond the field).
     legal_tol: float = 0.03
+    # In open play, a ball whose spot behind on the asked aim is illegal (at the touch line, in
+    # a corner) is taken from the nearest legal side, searched in steps of this (rad).
+    aim_search_step: float = math.radians(15.0)
     # Where the robot may go (a ball placer may follow the ball past the field lines).
     legal: LegalParams = DEFAULT_LEGAL
 
@@ -81,6 +85,44 @@ class Approach(Skill):
     def __init__(self, params: ApproachParams | None = None) -> None:
         super().__init__()
         self.params = params or ApproachParams()
+        self.aim_offset = 0.0  # rad added to the asked aim where its spot behind is illegal
+
+    def reset(self, t: float | None = None, why: str = "reset") -> None:
+        super().reset(t, why)
+        self.aim_offset = 0.0
+
+    def feasible_aim(self, ctx, ball_xy: np.ndarray, aim: float, legal) -> float:
+        """The aim nearest the asked one whose spots behind the ball are legal.
+
+        A ball near the touch line or in a corner often has its spot behind on the asked aim
+        beyond the field's run-off: the robot then waited there forever. In open play it takes
+        the ball from the nearest legal side instead (and turns with it on the dribbler). The
+        last offset is kept while it stays legal, so the aim does not flip from side to side."""
+        p = self.params
+
+        def ok(a: float) -> bool:
+            u = heading_vec(a)
+            for q in (ball_xy - u * p.behind, ball_xy - u * (TOUCH - p.push_in)):
+                if float(np.hypot(*(legal(q) - q))) > p.legal_tol:
+                    return False
+            return True
+
+        if ctx.game is not None and ctx.game.phase is not Phase.RUNNING:
+            self.aim_offset = 0.0
+            return aim
+        if ok(aim):
+            self.aim_offset = 0.0
+            return aim
+        if self.aim_offset != 0.0 and ok(aim + self.aim_offset):
+            return aim + self.aim_offset
+        for k in range(1, 13):
+            for sign in (1.0, -1.0):
+                offset = sign * k * p.aim_search_step
+                if ok(aim + offset):
+                    self.aim_offset = offset
+                    return aim + offset
+        self.aim_offset = 0.0
+        return aim
 
     # ----- the pieces ----------------------------------------------------------------------
 
@@ -147,9 +189,7 @@ class Approach(Skill):
         """One frame toward the ball, lined up on heading `aim` (rad)."""
         p = self.params
         allow_own_area = allow_own_area or is_goalie(ctx, robot.robot_id)
-        u = heading_vec(aim)
         ball_xy = self.aim_point(ball) if ball.known else robot.pos
-        touch_target = ball_xy - u * (TOUCH - p.push_in)
 
         def legal(q):
             return legal_point(
@@ -161,6 +201,12 @@ class Approach(Skill):
                 allow_their_area=allow_their_area,
             )
 
+        if ball.known:
+            aim = self.feasible_aim(ctx, ball_xy, aim, legal)
+            if self.aim_offset != 0.0:
+                kick_speed = 0.0  # not aimed where asked: take the ball, the kick comes later
+        u = heading_vec(aim)
+        touch_target = ball_xy - u * (TOUCH - p.push_in)
         legal_touch = legal(touch_target)
         reachable = bool(np.hypot(*(legal_touch - touch_target)) < p.legal_tol)
         self._decide(ctx, robot, ball, aim, reachable)

@@ -30,7 +30,7 @@
 0.3  Free Kick Chip
 0.3  Free Kick Clear
 1.0  Corner Kick One Touch
-0.6  Corner Kick Chip Header
+0.2  Corner Kick Chip Header
 1.0  Their Free Kick
 1.0  Their Corner Kick
 1.0  Our Penalty

@@ -54,6 +54,8 @@ class FakeWorld:
             return math.hypot(x - self.half_length, y) < args[0]
         if name == "n_opponents_our_side":
             return self.opponents_our_side >= args[0]
+        if name == "shot_open":  # an empty field: the goal is open (tests set extra to close it)
+            return True
         return name == self.state  # the game-state predicates
 
 

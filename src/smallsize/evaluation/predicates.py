@@ -57,6 +57,10 @@ Ball regions (ball centre, x/y in m; a non-finite ball makes every region false)
     ball_x_gt{x}: x > x. ball_x_lt{x}: x < x. ball_absy_gt{y}: |y| > y. ball_absy_lt{y}: |y| < y.
     near_their_goal{d}: the ball within d m of their goal centre (a shot from farther than
     about 2 m is saved by a good goalie).
+    shot_open{deg}: from the ball, the widest gap on their goal that no opponent can close
+    before the shot arrives is at least deg degrees (`skills.kicking.shot_window`: opponents
+    grow by how far they get while the ball flies; our robot nearest the ball is the shooter
+    and does not block). A wall of defenders in front of their goal closes it.
 
 Counts
     n_opponents_our_side{n}: at least n opponents other than their goalie
@@ -76,6 +80,7 @@ import numpy as np
 
 from smallsize.evaluation.opponent_roles import their_goalie_id
 from smallsize.perception.trajectory import BallTrajectory
+from smallsize.skills.kicking import shot_window
 from smallsize.strategy.defaults import GAME_STATE_PREDICATES, default_predicate_registry
 from smallsize.strategy.game_states import game_state_name
 from smallsize.strategy.registry import Evaluator, PredicateRegistry
@@ -422,6 +427,7 @@ class WorldPredicates:
             "in_their_corner": ok and x > corner_x and wide,
         }
         self.their_goalie = their_goalie_id(world, game)
+        self._shot_width: float | None = None  # computed when a play asks (shot_open)
         self.n_opponents_on_our_side = sum(
             1
             for o in world.theirs
@@ -436,6 +442,21 @@ class WorldPredicates:
         return self._evaluate(name, tuple(float(a) for a in args))
 
     # Implementations -----------------------------------------------------------------------
+
+    def _shot_window(self) -> float:
+        """The ball's shot window this frame (rad), from our robot nearest the ball."""
+        if self._shot_width is None:
+            world = self.world
+            ball = np.array(self._ball)
+            shooter = min(
+                (r for r in world.ours if np.all(np.isfinite(r.pos))),
+                key=lambda r: float(np.hypot(*(r.pos - ball))),
+                default=None,
+            )
+            self._shot_width = shot_window(
+                world, ball, exclude_id=None if shooter is None else shooter.robot_id
+            )
+        return self._shot_width
 
     def _need(self) -> None:
         if self.world is None:
@@ -509,6 +530,12 @@ class WorldPredicates:
             goal = self.world.field.their_goal_center
             return math.hypot(self._ball[0] - goal[0], self._ball[1] - goal[1]) < d
 
+        def shot_open(deg: float) -> bool:
+            self._need()
+            if not self._ball_ok:
+                return False
+            return self._shot_window() >= math.radians(deg)
+
         def n_opponents_our_side(n: float) -> bool:
             self._need()
             return self.n_opponents_on_our_side >= n
@@ -519,6 +546,7 @@ class WorldPredicates:
             ball_absy_gt=ball_absy_gt,
             ball_absy_lt=ball_absy_lt,
             near_their_goal=near_their_goal,
+            shot_open=shot_open,
             n_opponents_our_side=n_opponents_our_side,
         )
         return impls

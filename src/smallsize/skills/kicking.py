@@ -90,6 +90,34 @@ def goal_posts(f: FieldGeometry, ours: bool = False, params: KickParams = DEFAUL
     return a + np.array([0.0, shrink]), b - np.array([0.0, shrink])
 
 
+def _shot_window(world, p, a, b, exclude_id, params, extra_exclude):
+    """(free angle past opponents grown by how far they get before the shot arrives, the
+    obstacle centres, the opponents' centres)."""
+    skip = {exclude_id, *extra_exclude}
+    ours = [r.pos for r in world.ours if r.robot_id not in skip and np.all(np.isfinite(r.pos))]
+    theirs = [r.pos for r in world.theirs if np.all(np.isfinite(r.pos))]
+    obs = np.array(ours + theirs, float).reshape(-1, 2)
+    radius = np.full(len(obs), ROBOT_RADIUS + BALL_RADIUS)
+    if theirs:
+        d = np.hypot(*(obs[len(ours) :] - p).T)
+        reach = params.reach_speed * np.maximum(d / params.shot_speed - params.reaction, 0.0)
+        radius[len(ours) :] += reach
+    return free_angle(p, a, b, obs, radius, facing=(-1.0, 0.0)), obs, theirs
+
+
+def shot_window(
+    world: WorldState, from_xy, exclude_id: int | None = None, params: KickParams = DEFAULT
+) -> float:
+    """Width (rad) of the widest gap on their goal that no opponent can close before a shot
+    from `from_xy` arrives (0 when every gap can be closed): the chance a shot really has."""
+    a, b = goal_posts(world.field, False, params)
+    p = np.asarray(from_xy, float)[:2]
+    if not np.all(np.isfinite(p)):
+        return 0.0
+    fa, _, _ = _shot_window(world, p, a, b, exclude_id, params, ())
+    return float(fa.width) if fa.width > 0.0 else 0.0
+
+
 def goal_target(
     world: WorldState,
     from_xy,
@@ -102,16 +130,7 @@ def goal_target(
     f = world.field
     a, b = goal_posts(f, False, params)
     p = np.asarray(from_xy, float)[:2]
-    skip = {exclude_id, *extra_exclude}
-    ours = [r.pos for r in world.ours if r.robot_id not in skip and np.all(np.isfinite(r.pos))]
-    theirs = [r.pos for r in world.theirs if np.all(np.isfinite(r.pos))]
-    obs = np.array(ours + theirs, float).reshape(-1, 2)
-    radius = np.full(len(obs), ROBOT_RADIUS + BALL_RADIUS)
-    if theirs:
-        d = np.hypot(*(obs[len(ours) :] - p).T)
-        reach = params.reach_speed * np.maximum(d / params.shot_speed - params.reaction, 0.0)
-        radius[len(ours) :] += reach
-    fa = free_angle(p, a, b, obs, radius, facing=(-1.0, 0.0))
+    fa, obs, theirs = _shot_window(world, p, a, b, exclude_id, params, extra_exclude)
     if not fa.width > 0.0 and theirs:
         # Every gap can be closed in time: still take the best gap past where they stand.
         fa = free_angle(p, a, b, obs, ROBOT_RADIUS + BALL_RADIUS, facing=(-1.0, 0.0))

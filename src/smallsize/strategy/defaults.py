@@ -115,6 +115,13 @@ def default_predicates() -> tuple[PredicateSpec, ...]:
             category=_REG,
         ),
         P(
+            "shot_open",
+            (_x("deg"),),
+            doc="a gap of at least deg degrees on their goal that no opponent closes before a "
+            "shot from the ball arrives",
+            category=_REG,
+        ),
+        P(
             "n_opponents_our_side",
             (ParamSpec("n", ArgKind.INTEGER, minimum=0, maximum=11),),
             doc="at least n opponents (their goalie excluded) have x < 0",

@@ -63,3 +63,28 @@ def test_play_has_no_speed_limit(phase, ours):
 def test_halt_stops_everything():
     assert rules(Phase.HALT, None).halt
     assert state(Phase.HALT, None).speed_limit == 0.0
+
+
+def _rolling_world(vel):
+    b = BallState(np.array([1.0, 0.5, FIELD.ball_radius]), np.array([*vel, 0.0]))
+    return WorldState(t=0.0, field=FIELD, ball=b, ours=(), theirs=())
+
+
+@pytest.mark.parametrize("phase,ours", [(Phase.STOP, None), (Phase.FREE_KICK, False)])
+def test_a_rolling_ball_is_kept_off_along_its_way_not_only_where_it_is(phase, ours):
+    """A ball bouncing back off the wall in STOP ran into robots standing 0.65 m away."""
+    r = navigation_rules(state(phase, ours), _rolling_world((-2.0, 0.0)), KICKER)
+    assert r.ball_keepout == pytest.approx(0.5)
+    (x0, y0), (x1, y1) = r.placement
+    assert (x0, y0) == pytest.approx((1.0, 0.5))
+    assert x1 == pytest.approx(1.0 - 2.0) and y1 == pytest.approx(0.5)  # 1 s of its roll
+    assert r.placement_distance == pytest.approx(0.5)
+    # A slow ball stops sooner than the horizon; a ball at rest has only its circle.
+    slow = navigation_rules(state(phase, ours), _rolling_world((0.4, 0.0)), KICKER)
+    assert slow.placement[1][0] == pytest.approx(1.0 + 0.4**2 / (2 * 0.35))
+    assert navigation_rules(state(phase, ours), _rolling_world((0.1, 0.0)), KICKER).placement is None
+
+
+def test_a_rolling_ball_in_open_play_makes_no_zone():
+    r = navigation_rules(state(Phase.RUNNING, None), _rolling_world((-2.0, 0.0)), KICKER)
+    assert r.placement is None and r.ball_keepout is None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from smallsize.navigation.rules import NavigationRules
@@ -9,8 +10,39 @@ from smallsize.world.game_state import GameState, Phase
 from smallsize.world.state import WorldState
 
 
+# A ball rolling faster than this (m/s) while we must keep off it (STOP, their free kick) is
+# kept off along the way it rolls in the next MOVING_BALL_HORIZON s, not only where it is: a
+# ball bouncing back off the wall behind the goal line ran into robots standing 0.65 m away.
+MOVING_BALL_SPEED = 0.3
+MOVING_BALL_HORIZON = 1.0  # s
+
+
 def navigation_rules(game: GameState, world: WorldState, kicker: int | None) -> NavigationRules:
     """The rules' zones and limits for our robots in this game state (ssl-rules.md §3)."""
+    rules = _rules(game, world, kicker)
+    if rules.ball_keepout is not None and rules.placement is None:
+        path = _rolling_path(world)
+        if path is not None:
+            rules = replace(rules, placement=path, placement_distance=rules.ball_keepout)
+    return rules
+
+
+def _rolling_path(world: WorldState):
+    """(from, to) of the ball's roll over the horizon, or None for a ball (nearly) at rest."""
+    ball, vel = world.ball.pos, world.ball.vel
+    speed = math.hypot(float(vel[0]), float(vel[1]))
+    if not (math.isfinite(speed) and math.isfinite(float(ball[0]) + float(ball[1]))):
+        return None
+    if speed < MOVING_BALL_SPEED:
+        return None
+    decel = max(-world.field.ball_model.acc_roll, 0.05)
+    dist = min(speed * MOVING_BALL_HORIZON, speed * speed / (2.0 * decel))
+    start = (float(ball[0]), float(ball[1]))
+    end = (start[0] + vel[0] / speed * dist, start[1] + vel[1] / speed * dist)
+    return start, end
+
+
+def _rules(game: GameState, world: WorldState, kicker: int | None) -> NavigationRules:
     phase, ours = game.phase, game.ours
     ball = world.ball.pos[:2]
     if phase is Phase.HALT:

@@ -55,8 +55,9 @@ class AimKickParams:
     now_tol: float = math.radians(6.0)
     dribbler_rpm: float = 3000.0
     # The rules forbid dribbling the ball more than 1 m: once it is this far (m) from where
-    # aiming began, it is kicked at once wherever the robot points.
-    dribble_limit: float = 0.7
+    # aiming began, it is kicked at once wherever the robot points. Half the rule: the ball
+    # often came onto the dribbler (a received pass, a steal) before aiming began.
+    dribble_limit: float = 0.5
     delta: DeltaMarginParams = DeltaMarginParams()
 
 

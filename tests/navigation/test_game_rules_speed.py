@@ -82,7 +82,8 @@ def test_a_rolling_ball_is_kept_off_along_its_way_not_only_where_it_is(phase, ou
     # A slow ball stops sooner than the horizon; a ball at rest has only its circle.
     slow = navigation_rules(state(phase, ours), _rolling_world((0.4, 0.0)), KICKER)
     assert slow.placement[1][0] == pytest.approx(1.0 + 0.4**2 / (2 * 0.35))
-    assert navigation_rules(state(phase, ours), _rolling_world((0.1, 0.0)), KICKER).placement is None
+    rest = navigation_rules(state(phase, ours), _rolling_world((0.1, 0.0)), KICKER)
+    assert rest.placement is None
 
 
 def test_a_rolling_ball_in_open_play_makes_no_zone():

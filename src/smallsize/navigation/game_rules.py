@@ -9,7 +9,6 @@ from smallsize.navigation.rules import NavigationRules
 from smallsize.world.game_state import GameState, Phase
 from smallsize.world.state import WorldState
 
-
 # A ball rolling faster than this (m/s) while we must keep off it (STOP, their free kick) is
 # kept off along the way it rolls in the next MOVING_BALL_HORIZON s, not only where it is: a
 # ball bouncing back off the wall behind the goal line ran into robots standing 0.65 m away.

@@ -15,6 +15,7 @@ import numba
 import numpy as np
 
 from smallsize.sim.ball_ground import GRAVITY, BallGroundParams
+from smallsize.sim.mj_native import step_native
 
 # Indices into the parameter vector.
 ACC_SLIDE, ACC_ROLL, DXY_FIRST, DXY_OTHER, DZ, MIN_HOP = 0, 1, 2, 3, 4, 5
@@ -276,3 +277,198 @@ def after_substeps(qpos, qvel, bq, bv, robot_q, present, face, face_half, state,
         # Within reach of the round part, or against the flat face.
         if fwd <= face[i] or (fwd - face[i] <= r + 0.002 and abs(lat) <= face_half[i] + r):
             touch[i] |= TOUCH_CONTACT
+
+
+# Rows of the per-robot integer table of `frame_substeps` (ROBOT_INT_ROWS, N).
+RI_Q, RI_V, RI_HULL, RI_BODY = 0, 1, 2, 3
+ROBOT_INT_ROWS = 4
+# Rows of the per-robot float table (ROBOT_FLOAT_ROWS, N).
+RF_FACE, RF_FACE_HALF, RF_DRIB_FORCE, RF_HULL_RADIUS = 0, 1, 2, 3
+ROBOT_FLOAT_ROWS = 4
+# Entries of the integer index vector of `frame_substeps`.
+(
+    IX_STEP_FN,  # address of mj_step (mj_native.MJ_STEP)
+    IX_MODEL,  # address of the mjModel
+    IX_DATA,  # address of the mjData
+    IX_BALL_Q,
+    IX_BALL_V,
+    IX_BALL_BODY,
+    IX_BALL_GEOM,
+    IX_HULL_NEAR_TYPE,  # contype / conaffinity of a hull that may touch a wall
+    IX_HULL_NEAR_AFF,
+    IX_HULL_FAR_TYPE,  # ... and of one that cannot in this frame
+    IX_HULL_FAR_AFF,
+    IX_BALL_NEAR_TYPE,
+    IX_BALL_NEAR_AFF,
+    IX_BALL_FAR_TYPE,
+    IX_BALL_FAR_AFF,
+    IX_FACE_TYPE,  # contype / conaffinity of a robot's face mesh (the robot body's other geom)
+    IX_FACE_AFF,
+) = range(17)
+N_INDEX = 17
+# A body farther than this from every wall, beyond three times what its speed covers in a
+# frame, cannot reach a wall during the frame (m): it would take some 36 m/s.
+WALL_GUARD = 0.6
+
+
+@numba.njit(cache=True)
+def _wall_clearance(x, y, walls):
+    """Distance from (x, y) to the nearest wall box (rows x_min, x_max, y_min, y_max); 0 inside."""
+    best = 1e18
+    for k in range(walls.shape[0]):
+        dx = max(walls[k, 0] - x, 0.0, x - walls[k, 1])
+        dy = max(walls[k, 2] - y, 0.0, y - walls[k, 3])
+        best = min(best, math.sqrt(dx * dx + dy * dy))
+    return best
+
+
+@numba.njit(cache=True)
+def set_wall_filters(
+    qpos,
+    qvel,
+    idx,
+    ri,
+    rf,
+    p,
+    walls,
+    frame_dt,
+    kick_max,
+    contype,
+    conaff,
+    body_type,
+    body_aff,
+    far_ok,
+):
+    """Collision groups for this frame: the hull of each robot, and the ball, that cannot reach
+    a wall during it switch to their far groups (the same contacts with robots and faces, no
+    wall tests); the others, and all when far_ok is False, keep the groups of the compiled
+    model. contype ... body_aff: MjModel's geom_contype, geom_conaffinity, body_contype and
+    body_conaffinity. Returns how many geoms are switched."""
+    switched = 0
+    for i in range(ri.shape[1]):
+        q, v, g = ri[RI_Q, i], ri[RI_V, i], ri[RI_HULL, i]
+        speed = math.hypot(qvel[v], qvel[v + 1])
+        clear = _wall_clearance(qpos[q], qpos[q + 1], walls) - rf[RF_HULL_RADIUS, i]
+        if far_ok and clear > WALL_GUARD + 3.0 * frame_dt * speed:
+            contype[g], conaff[g] = idx[IX_HULL_FAR_TYPE], idx[IX_HULL_FAR_AFF]
+            switched += 1
+        else:
+            contype[g], conaff[g] = idx[IX_HULL_NEAR_TYPE], idx[IX_HULL_NEAR_AFF]
+        b = ri[RI_BODY, i]
+        body_type[b] = contype[g] | idx[IX_FACE_TYPE]
+        body_aff[b] = conaff[g] | idx[IX_FACE_AFF]
+    bq, bv, g = idx[IX_BALL_Q], idx[IX_BALL_V], idx[IX_BALL_GEOM]
+    speed = math.sqrt(qvel[bv] ** 2 + qvel[bv + 1] ** 2 + qvel[bv + 2] ** 2) + kick_max
+    clear = _wall_clearance(qpos[bq], qpos[bq + 1], walls) - p[RADIUS]
+    if far_ok and clear > WALL_GUARD + 3.0 * frame_dt * speed:
+        contype[g], conaff[g] = idx[IX_BALL_FAR_TYPE], idx[IX_BALL_FAR_AFF]
+        switched += 1
+    else:
+        contype[g], conaff[g] = idx[IX_BALL_NEAR_TYPE], idx[IX_BALL_NEAR_AFF]
+    body_type[idx[IX_BALL_BODY]], body_aff[idx[IX_BALL_BODY]] = contype[g], conaff[g]
+    return switched
+
+
+@numba.njit(cache=True)
+def frame_substeps(
+    qpos,
+    qvel,
+    xfrc,
+    idx,
+    ri,
+    rf,
+    present,
+    drib_on,
+    kick_speed,
+    kick_angle,
+    state,
+    p,
+    walls,
+    contype,
+    conaff,
+    body_type,
+    body_aff,
+    h,
+    substeps,
+    t,
+):
+    """One frame of sub-steps, all compiled: the same runs of before_substeps, mj_step and
+    after_substeps as Physics' Python loop, with mj_step called directly (mj_native). The
+    robots and the ball that cannot reach a wall in this frame skip MuJoCo's wall tests
+    (set_wall_filters); the compiled model's groups are back when it returns.
+    Returns (touch bits (N,), kick speeds (N,), time after the frame)."""
+    n = ri.shape[1]
+    touch = np.zeros(n, np.int64)
+    touch_speed = np.zeros(n)
+    kick_max = 0.0
+    for i in range(n):
+        kick_max = max(kick_max, kick_speed[i])
+    set_wall_filters(
+        qpos,
+        qvel,
+        idx,
+        ri,
+        rf,
+        p,
+        walls,
+        h * substeps,
+        kick_max,
+        contype,
+        conaff,
+        body_type,
+        body_aff,
+        True,
+    )
+    robot_q, robot_v = ri[RI_Q], ri[RI_V]
+    face, face_half, drib_force = rf[RF_FACE], rf[RF_FACE_HALF], rf[RF_DRIB_FORCE]
+    bq, bv, bb = idx[IX_BALL_Q], idx[IX_BALL_V], idx[IX_BALL_BODY]
+    fn, model, data = idx[IX_STEP_FN], idx[IX_MODEL], idx[IX_DATA]
+    left = substeps
+    while left > 0:
+        k = before_substeps(
+            qpos,
+            qvel,
+            xfrc,
+            bq,
+            bv,
+            bb,
+            robot_q,
+            robot_v,
+            present,
+            face,
+            face_half,
+            drib_force,
+            drib_on,
+            kick_speed,
+            kick_angle,
+            state,
+            p,
+            h,
+            left,
+            touch,
+            touch_speed,
+        )
+        for _ in range(k):
+            step_native(fn, model, data)
+        after_substeps(qpos, qvel, bq, bv, robot_q, present, face, face_half, state, p, h, touch)
+        left -= k
+        t += k * h
+    for j in range(6):
+        xfrc[bb, j] = 0.0
+    set_wall_filters(
+        qpos,
+        qvel,
+        idx,
+        ri,
+        rf,
+        p,
+        walls,
+        h * substeps,
+        kick_max,
+        contype,
+        conaff,
+        body_type,
+        body_aff,
+        False,
+    )
+    return touch, touch_speed, t

@@ -131,6 +131,9 @@ class FoulContext:
     prev_ball_vel: np.ndarray = field(default_factory=lambda: np.zeros(3))  # previous frame
     last_touch: RobotKey | None = None  # the robot that touched the ball last (before now)
     rows: dict[RobotKey, int] = field(default_factory=dict)  # present robots -> truth row
+    # The ball's (x, y) of the truth being judged, computed once per frame by the referee;
+    # None: the detectors read it from the truth themselves.
+    ball_xy: tuple[float, float] | None = None
 
     @property
     def robot_radius(self) -> float:
@@ -139,7 +142,7 @@ class FoulContext:
     @property
     def prev_ball_speed(self) -> float:
         """m/s, 3D, in the previous frame (computed only when a detector asks)."""
-        return float(np.linalg.norm(self.prev_ball_vel))
+        return vector_norm(self.prev_ball_vel)
 
 
 class FoulDetector(Protocol):
@@ -182,6 +185,20 @@ def make_event(kind: int, field_name: str, **values) -> GameEvent:
 
 def _xy(a) -> tuple[float, float]:
     return (float(a[0]), float(a[1]))
+
+
+def vector_norm(v) -> float:
+    """float(np.linalg.norm(v)): for a float64 vector the same dot product and square root,
+    without numpy's Python-level wrappers."""
+    if isinstance(v, np.ndarray) and v.dtype == np.float64 and v.ndim == 1:
+        return math.sqrt(v.dot(v))
+    return float(np.linalg.norm(v))
+
+
+def _ball(truth: SimTruth, ctx: FoulContext) -> tuple[float, float]:
+    """The ball's (x, y): the context's copy when the referee made one (the same floats)."""
+    b = ctx.ball_xy
+    return b if b is not None else _xy(truth.ball_pos)
 
 
 # Compiled pre-selections: only the robots they return go on to a detector's exact test (the
@@ -352,8 +369,6 @@ class DefenderTooCloseToKickPoint:
 
     def check(self, truth: SimTruth, ctx: FoulContext) -> list[GameEvent]:
         self._seen.sync(ctx.stoppage)
-        limit = ctx.rules.ball_distance + ctx.robot_radius
-        ball = _xy(truth.ball_pos)
         at_kick = (
             ctx.playing
             and not ctx.ball_in_play
@@ -363,6 +378,8 @@ class DefenderTooCloseToKickPoint:
         in_stop = _in_stop_after_grace(ctx)
         if not (at_kick or in_stop):
             return []
+        limit = ctx.rules.ball_distance + ctx.robot_radius
+        ball = _ball(truth, ctx)
         # The closest offender of each team.
         closest: dict[int, tuple[float, int]] = {}
         for i in _rows_nearer_than(truth, ctx.present, ball, limit):
@@ -479,7 +496,7 @@ class AttackerTooCloseToDefenseArea:
         if not (_in_stop_after_grace(ctx) or at_free_kick):
             return []
         out = []
-        ball = _xy(truth.ball_pos)
+        ball = _ball(truth, ctx)
         reach = ctx.rules.defense_area_distance + ctx.robot_radius
         for i in _rows_near_opponent_area(truth, ctx.present, ctx.defense_areas, reach):
             team, rid = int(truth.robot_team[i]), int(truth.robot_id[i])
@@ -522,7 +539,7 @@ class BotKickedBallTooFast:
         if not touches and not self._window:
             return []  # nothing kicked, nothing watched
         limit = ctx.rules.max_ball_speed
-        ball_speed = float(np.linalg.norm(truth.ball_vel))
+        ball_speed = vector_norm(truth.ball_vel)
         out = []
         if touches:  # a new touch ends the watch on earlier kicks by other robots
             keys = {(int(t.team), int(t.robot_id)) for t, _ in touches}
@@ -577,12 +594,14 @@ class BotDribbledBallTooFar:
             self._reported.clear()
             return []
         dribbling = np.asarray(truth.robot_dribbling, bool)
+        if not self._start and not np.count_nonzero(dribbling):
+            return []  # nobody dribbles now or did last frame
         rows = ctx.present
         rows = rows[rows < dribbling.size]
         rows = rows[dribbling[rows]]
         if rows.size == 0 and not self._start:
             return []  # nobody dribbles now or did last frame
-        ball = _xy(truth.ball_pos)
+        ball = _ball(truth, ctx)
         now: set[RobotKey] = set()
         out = []
         for i in rows:
@@ -685,7 +704,7 @@ class AttackerDoubleTouchedBall:
         if not self._watching or not ctx.playing:
             self._watching = False
             return []
-        ball = _xy(truth.ball_pos)
+        ball = _ball(truth, ctx)
         touches = _touching(truth, ctx)
         keys = [(int(t.team), int(t.robot_id)) for t, _ in touches]
         if self._kicker is None:
@@ -742,7 +761,7 @@ class BoundaryCrossing:
         self._outside = False
 
     def check(self, truth: SimTruth, ctx: FoulContext) -> list[GameEvent]:
-        ball = _xy(truth.ball_pos)
+        ball = _ball(truth, ctx)
         was, self._outside = self._outside, beyond_wall(ctx.field, ball)
         if not self._outside or was:
             return []  # raised once, when the ball goes over the wall
@@ -768,7 +787,7 @@ class NoProgressInGame:
         if not (ctx.playing and ctx.ball_in_play) or ctx.kick_kind == "penalty":
             self._anchor = None
             return []
-        ball = _xy(truth.ball_pos)
+        ball = _ball(truth, ctx)
         if any(a.contains(ball) for a in ctx.defense_areas.values()):
             self._anchor = None  # a ball held in a defense area is KEEPER_HELD_BALL (GC)
             return []
@@ -803,7 +822,7 @@ class KeeperHeldBall:
         if not (ctx.playing and ctx.ball_in_play) or ctx.kick_kind == "penalty":
             self._team = 0
             return []
-        ball = _xy(truth.ball_pos)
+        ball = _ball(truth, ctx)
         owner = next((t for t, a in sorted(ctx.defense_areas.items()) if a.contains(ball)), 0)
         if owner != self._team:
             self._team, self._since = owner, ctx.t
@@ -839,7 +858,7 @@ class BotInterferedPlacement:
             self._reported.clear()
         if ctx.placement_team not in (YELLOW, BLUE) or ctx.placement_target is None:
             return []
-        ball = _xy(truth.ball_pos)
+        ball = _ball(truth, ctx)
         limit = ctx.rules.placement_clearance + ctx.robot_radius
         out = []
         inside: set[RobotKey] = set()

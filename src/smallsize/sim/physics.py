@@ -4,6 +4,12 @@ The frame is split into runs of MuJoCo sub-steps during which the applied forces
 (a ball rolling freely needs one run, or two when it stops sliding). Near robots or walls, or in
 flight, the ball is handled sub-step by sub-step so contacts, touchdowns and kicks happen at the
 right moment. The per-sub-step work is in ball_kernels.py (numba).
+
+Where MuJoCo's library can be found (mj_native.py), the whole loop runs compiled
+(ball_kernels.frame_substeps, called by the Simulator through frame_kernel.sim_frame), and for
+each frame the robots' hulls and the ball that cannot reach a wall within it skip MuJoCo's
+wall tests (ball_kernels.set_wall_filters): the same contacts, found in the same order, so the
+same run as the Python loop (`_python_substeps`, kept for when the library is not found).
 """
 
 from __future__ import annotations
@@ -15,8 +21,19 @@ import numpy as np
 
 from smallsize.sim import ball_kernels as bk
 from smallsize.sim.ball_ground import BallGroundParams, rolling_spin
+from smallsize.sim.mj_native import MJ_STEP
 from smallsize.sim.truth import BallTouch, RobotCrash, TouchKind
-from smallsize.sim.world import BALL_MASS, BALL_RADIUS, RobotSlot
+from smallsize.sim.world import (
+    BALL_FAR_FILTER,
+    BALL_FILTER,
+    BALL_MASS,
+    BALL_RADIUS,
+    FACE_FILTER,
+    HULL_FAR_FILTER,
+    HULL_FILTER,
+    WALL_FILTER,
+    RobotSlot,
+)
 
 # The ball counts as near something (sub-step handling) within this distance of a robot or wall.
 _NEAR = 0.3
@@ -94,6 +111,71 @@ class Physics:
         self.present = np.zeros(self.n, bool)
         self._contact_pairs: set[int] = set()  # a * 1024 + b for robot slots a < b
         self.t = 0.0
+        self._setup_native(model, data, hull_geoms)
+
+    def _setup_native(self, model, data, hull_geoms: list[int]) -> None:
+        """The tables of the compiled frame loop (ball_kernels.frame_substeps)."""
+        bodies = [
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"robot{i}") for i in range(self.n)
+        ]
+        hull_radius = [float(model.geom_size[g][0]) for g in hull_geoms]
+        self._ri = np.array(
+            [self.robot_q, self.robot_v, hull_geoms, bodies], dtype=np.int64
+        ).reshape(bk.ROBOT_INT_ROWS, self.n)
+        self._rf = np.array(
+            [self.face, self.face_half, self.drib_force, hull_radius], dtype=float
+        ).reshape(bk.ROBOT_FLOAT_ROWS, self.n)
+        rows = []
+        for g in range(model.ngeom):
+            if (
+                model.geom_bodyid[g] != 0
+                or (
+                    int(model.geom_contype[g]),
+                    int(model.geom_conaffinity[g]),
+                )
+                != WALL_FILTER
+            ):
+                continue
+            if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX or not np.array_equal(
+                model.geom_quat[g], (1.0, 0.0, 0.0, 0.0)
+            ):
+                raise ValueError("walls must be axis-aligned boxes")
+            (x, y, _), (sx, sy, _) = model.geom_pos[g], model.geom_size[g]
+            rows.append((x - sx, x + sx, y - sy, y + sy))
+        self._walls = np.array(rows, float).reshape(-1, 4)
+        ball_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ball")
+        compiled = [
+            (int(model.geom_contype[g]), int(model.geom_conaffinity[g])) for g in hull_geoms
+        ]
+        if (
+            any(c != HULL_FILTER for c in compiled)
+            or (
+                int(model.geom_contype[ball_geom]),
+                int(model.geom_conaffinity[ball_geom]),
+            )
+            != BALL_FILTER
+        ):
+            raise ValueError("the model's collision groups are not world.py's")
+        idx = np.zeros(bk.N_INDEX, np.int64)
+        idx[bk.IX_STEP_FN] = MJ_STEP
+        idx[bk.IX_MODEL], idx[bk.IX_DATA] = model._address, data._address
+        idx[bk.IX_BALL_Q], idx[bk.IX_BALL_V] = self.ball_q, self.ball_v
+        idx[bk.IX_BALL_BODY], idx[bk.IX_BALL_GEOM] = self.ball_body, ball_geom
+        idx[bk.IX_HULL_NEAR_TYPE], idx[bk.IX_HULL_NEAR_AFF] = HULL_FILTER
+        idx[bk.IX_HULL_FAR_TYPE], idx[bk.IX_HULL_FAR_AFF] = HULL_FAR_FILTER
+        idx[bk.IX_BALL_NEAR_TYPE], idx[bk.IX_BALL_NEAR_AFF] = BALL_FILTER
+        idx[bk.IX_BALL_FAR_TYPE], idx[bk.IX_BALL_FAR_AFF] = BALL_FAR_FILTER
+        idx[bk.IX_FACE_TYPE], idx[bk.IX_FACE_AFF] = FACE_FILTER
+        self._idx = idx
+        # MjModel's filter arrays (views, fixed for its lifetime), switched within each frame.
+        self._filters = (
+            model.geom_contype,
+            model.geom_conaffinity,
+            model.body_contype,
+            model.body_conaffinity,
+        )
+        # Without the library's address (not found), the same loop runs in Python.
+        self.native = MJ_STEP != 0
 
     # --- state access -------------------------------------------------------------------
     def robot_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -153,15 +235,61 @@ class Physics:
         for a flat kick). Both arrays are consumed (a fired kicker is cleared).
         Returns the touches, the new robot-robot crashes, and which robots dribble the ball.
         """
-        d = self.d
         qpos, qvel, xfrc = self._qpos, self._qvel, self._xfrc
         self._ctrl[:] = vel_targets.reshape(-1)
-        pos0 = qpos[self._q_rows][:, :2]
-        vel0 = qvel[self._v_rows][:, :2]
-        touch = np.zeros(self.n, np.int64)
-        touch_speed = np.zeros(self.n)
+        q0, v0 = qpos.copy(), qvel.copy()
         drib = np.ascontiguousarray(dribbler_on, dtype=np.bool_)
         t0 = self.t
+        if self.native:
+            touch, touch_speed, self.t = bk.frame_substeps(
+                qpos,
+                qvel,
+                xfrc,
+                self._idx,
+                self._ri,
+                self._rf,
+                self.present,
+                drib,
+                kick_speed,
+                kick_angle,
+                self.state,
+                self.params,
+                self._walls,
+                *self._filters,
+                self.h,
+                self.substeps,
+                t0,
+            )
+        else:
+            touch, touch_speed = self._python_substeps(
+                qpos, qvel, xfrc, drib, kick_speed, kick_angle
+            )
+        touches, crashes = self.finish_frame(touch, touch_speed, t0, q0, v0)
+        return touches, crashes, (touch & bk.TOUCH_DRIBBLE) > 0
+
+    def finish_frame(
+        self,
+        touch: np.ndarray,
+        touch_speed: np.ndarray,
+        t0: float,
+        q0: np.ndarray,
+        v0: np.ndarray,
+    ) -> tuple[list[BallTouch], list[RobotCrash]]:
+        """The frame's touches (from the kernels' touch bits and kick speeds) and new crashes;
+        t0 is the time and q0, v0 copies of qpos and qvel at the start of the frame."""
+        touches = []
+        for i in touch.nonzero()[0] if np.count_nonzero(touch) else ():
+            slot = self.slots[i]
+            for bit, kind in _TOUCH_KINDS:
+                if touch[i] & bit:
+                    speed = float(touch_speed[i]) if kind in (TouchKind.KICK, TouchKind.CHIP) else 0
+                    touches.append(BallTouch(slot.team, slot.robot_id, kind, t0, speed))
+        return touches, self._crashes(q0, v0)
+
+    def _python_substeps(self, qpos, qvel, xfrc, drib, kick_speed, kick_angle):
+        """frame_substeps' loop with the binding's mj_step (and every wall test kept)."""
+        touch = np.zeros(self.n, np.int64)
+        touch_speed = np.zeros(self.n)
         left = self.substeps
         while left > 0:
             n = bk.before_substeps(
@@ -187,7 +315,7 @@ class Physics:
                 touch,
                 touch_speed,
             )
-            mujoco.mj_step(self.m, d, nstep=n)
+            mujoco.mj_step(self.m, self.d, nstep=n)
             bk.after_substeps(
                 qpos,
                 qvel,
@@ -205,16 +333,11 @@ class Physics:
             left -= n
             self.t += n * self.h
         xfrc[self.ball_body] = 0.0
-        touches = []
-        for i in np.flatnonzero(touch) if touch.any() else ():
-            slot = self.slots[i]
-            for bit, kind in _TOUCH_KINDS:
-                if touch[i] & bit:
-                    speed = float(touch_speed[i]) if kind in (TouchKind.KICK, TouchKind.CHIP) else 0
-                    touches.append(BallTouch(slot.team, slot.robot_id, kind, t0, speed))
-        return touches, self._crashes(pos0, vel0), (touch & bk.TOUCH_DRIBBLE) > 0
+        return touch, touch_speed
 
-    def _crashes(self, pos0: np.ndarray, vel0: np.ndarray) -> list[RobotCrash]:
+    def _crashes(self, q0: np.ndarray, v0: np.ndarray) -> list[RobotCrash]:
+        """Robot pairs in contact now that were not at the end of the last frame, with the
+        speeds of the frame's start (q0, v0: qpos and qvel then)."""
         d = self.d
         nc = d.ncon
         pairs: set[int] = set()
@@ -226,7 +349,11 @@ class Physics:
             if a >= 0 and b >= 0 and a != b:
                 pairs.add(a * 1024 + b if a < b else b * 1024 + a)
         crashes = []
-        for key in pairs - self._contact_pairs:
+        new = pairs - self._contact_pairs
+        if new:
+            pos0 = q0[self._q_rows][:, :2]
+            vel0 = v0[self._v_rows][:, :2]
+        for key in new:
             a, b = divmod(key, 1024)
             line = pos0[b] - pos0[a]
             dist = math.hypot(line[0], line[1])

@@ -16,7 +16,7 @@ _NO_DRAWS = np.zeros(0)
 
 
 @numba.njit(cache=True)
-def _enqueue(t, slots, commands, draws, loss_prob, latency, due, slot, cmd, n):
+def enqueue(t, slots, commands, draws, loss_prob, latency, due, slot, cmd, n):
     """Append the rows that are not lost (draws[k] < loss_prob: lost; no draws: none lost)
     after the n rows in flight; return how many rows are in flight now."""
     for k in range(slots.shape[0]):
@@ -31,7 +31,7 @@ def _enqueue(t, slots, commands, draws, loss_prob, latency, due, slot, cmd, n):
 
 
 @numba.njit(cache=True)
-def _deliver(t, due, slot, cmd, n, current, heard, timeout):
+def deliver_rows(t, due, slot, cmd, n, current, heard, timeout):
     """Apply the rows due by t in send order (a later command for a robot overrides an earlier
     one), keep the others in order; return (rows still in flight, commands in effect, fresh)."""
     kept = 0
@@ -78,18 +78,25 @@ class RadioLink:
         self._heard = np.full(n_slots, -np.inf)
         self.lost = 0
 
-    def send(self, t: float, slots: np.ndarray, commands: np.ndarray) -> None:
-        """Send one frame's commands: slots (k,) and their rows (k, COMMAND_FIELDS)."""
-        k, n = len(slots), self._in_flight
-        if k == 0:
-            return
-        draws = self.rng.random(k) if self.loss_prob.any() else _NO_DRAWS
+    def prepare_send(self, k: int) -> np.ndarray:
+        """Before k command rows go out: the loss draws (none when nothing can be lost) and room
+        for the rows in flight. `send`, or the simulator's compiled frame, then enqueues them."""
+        draws = self.rng.random(k) if np.count_nonzero(self.loss_prob) else _NO_DRAWS
+        n = self._in_flight
         if n + k > len(self._due):
             size = 2 * (n + k)
             self._due = np.resize(self._due, size)
             self._slot = np.resize(self._slot, size)
             self._cmd = np.resize(self._cmd, (size, COMMAND_FIELDS))
-        self._in_flight = _enqueue(
+        return draws
+
+    def send(self, t: float, slots: np.ndarray, commands: np.ndarray) -> None:
+        """Send one frame's commands: slots (k,) and their rows (k, COMMAND_FIELDS)."""
+        k, n = len(slots), self._in_flight
+        if k == 0:
+            return
+        draws = self.prepare_send(k)
+        self._in_flight = enqueue(
             t,
             np.asarray(slots, np.int64),
             np.asarray(commands, float),
@@ -105,7 +112,7 @@ class RadioLink:
 
     def deliver(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(commands (n, COMMAND_FIELDS), fresh (n,) bool) in effect at t; stale rows are 0."""
-        self._in_flight, out, fresh = _deliver(
+        self._in_flight, out, fresh = deliver_rows(
             t,
             self._due,
             self._slot,

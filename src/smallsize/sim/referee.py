@@ -134,7 +134,13 @@ import numpy as np
 
 from smallsize.proto import ssl_gc_game_event_pb2 as ge_pb2
 from smallsize.proto import ssl_gc_referee_message_pb2 as ref_pb2
-from smallsize.sim.fouls import FoulContext, FoulRules, default_detectors, make_event
+from smallsize.sim.fouls import (
+    FoulContext,
+    FoulRules,
+    default_detectors,
+    make_event,
+    vector_norm,
+)
 from smallsize.sim.placement import (
     WALL_REACH,
     beyond_wall,
@@ -147,7 +153,15 @@ from smallsize.sim.placement import (
     placement_skippable,
     touch_line_spot,
 )
-from smallsize.sim.truth import BLUE, YELLOW, BallTouch, RobotCrash, SimTruth, TouchKind
+from smallsize.sim.truth import (
+    BLUE,
+    YELLOW,
+    BallTouch,
+    RobotCrash,
+    SimTruth,
+    TouchKind,
+    frozen_record,
+)
 
 if TYPE_CHECKING:
     from smallsize.geom import FieldGeometry
@@ -548,7 +562,7 @@ class AutoReferee:
             self.internal_errors += 1
             log.exception("auto-referee could not build its message")
             msg = self._fallback_message()
-        return RefereeUpdate(msg, list(self._new_events), self._teleport, changed)
+        return frozen_record(RefereeUpdate, msg, list(self._new_events), self._teleport, changed)
 
     def proceed(self) -> None:
         """Manual continue (auto_continue=False): take the next waiting step at the next frame."""
@@ -1324,7 +1338,7 @@ class AutoReferee:
         return (float(self._ball[0]), float(self._ball[1]))
 
     def _ball_speed(self) -> float:
-        return 0.0 if self._teleport is not None else float(np.linalg.norm(self._ball_vel))
+        return 0.0 if self._teleport is not None else vector_norm(self._ball_vel)
 
     def _spot(self, p: Point) -> Point:
         return nearest_valid_spot(self.field, p)
@@ -1390,6 +1404,7 @@ class AutoReferee:
             prev_ball_vel=self._prev_ball_vel,
             last_touch=(lt.team, lt.robot_id) if lt else None,
             rows=self._rows,
+            ball_xy=(float(truth.ball_pos[0]), float(truth.ball_pos[1])),
         )
 
     def _next_command(self) -> int | None:

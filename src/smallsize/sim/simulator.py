@@ -25,17 +25,23 @@ from smallsize.proto import ssl_gc_referee_message_pb2 as referee_pb2
 from smallsize.proto import ssl_vision_wrapper_pb2 as wrapper_pb2
 from smallsize.sim import ball_ground as bg
 from smallsize.sim.drive import limits_row, robot_inputs
+from smallsize.sim.frame_kernel import sim_frame
 from smallsize.sim.physics import Physics
-from smallsize.sim.radio import RadioLink
+from smallsize.sim.radio import COMMAND_TIMEOUT, RadioLink
 from smallsize.sim.realism import Realism, realism_preset
 from smallsize.sim.referee import AutoReferee, RefereeConfig
 from smallsize.sim.robot_spec import RobotSpec
-from smallsize.sim.truth import BLUE, YELLOW, SimTruth
+from smallsize.sim.truth import BLUE, YELLOW, SimTruth, frozen_record
 from smallsize.sim.vision import VisionEmulator
 from smallsize.sim.world import BALL_MASS, BALL_RADIUS, compile_world, team_slots
 from smallsize.world.command import RobotCommand
 
 log = logging.getLogger(__name__)
+_NO_SLOTS = np.zeros(0, np.int64)
+_NO_ROWS = np.zeros((0, 6))
+_NO_DRAWS = np.zeros(0)
+for _a in (_NO_SLOTS, _NO_ROWS, _NO_DRAWS):
+    _a.flags.writeable = False
 
 TeamSetup = int | RobotSpec | list[RobotSpec]
 # A command's row for the radio, in COMMAND_FIELDS order.
@@ -213,26 +219,29 @@ class Simulator:
     def step(self, commands: Mapping[int, Iterable[RobotCommand]] | None = None) -> StepResult:
         """Advance one vision frame with these commands; return what the frame produced."""
         slots, rows = self._pack_commands(commands)
-        self.radio.send(self.t, slots, rows)
-        active, _ = self.radio.deliver(self.t)
-        _, heading, vel, omega = self.physics.robot_state()
-        targets, dribbler, kick_speed, kick_angle = robot_inputs(
-            active,
-            self.present,
-            self._drib_min_rpm,
-            self._max_kick,
-            self._max_chip,
-            heading,
-            vel,
-            omega,
-            self._setpoint,
-            self._limits,
-            self.frame_dt,
-        )
-        self._setpoint = targets
-        touches, crashes, dribbling = self.physics.step_frame(
-            targets, dribbler, kick_speed, kick_angle
-        )
+        if self.physics.native:
+            touches, crashes, dribbling = self._compiled_frame(slots, rows)
+        else:
+            self.radio.send(self.t, slots, rows)
+            active, _ = self.radio.deliver(self.t)
+            _, heading, vel, omega = self.physics.robot_state()
+            targets, dribbler, kick_speed, kick_angle = robot_inputs(
+                active,
+                self.present,
+                self._drib_min_rpm,
+                self._max_kick,
+                self._max_chip,
+                heading,
+                vel,
+                omega,
+                self._setpoint,
+                self._limits,
+                self.frame_dt,
+            )
+            self._setpoint = targets
+            touches, crashes, dribbling = self.physics.step_frame(
+                targets, dribbler, kick_speed, kick_angle
+            )
         self.frame += 1
         self.t = self.frame * self.frame_dt
         truth = self._make_truth(touches, crashes, dribbling)
@@ -244,7 +253,8 @@ class Simulator:
                 self.teleport_ball((*update.ball_teleport, BALL_RADIUS))
                 truth = self._make_truth(touches, crashes, dribbling)
         self._last_truth = truth
-        if self.present.all():
+        # count_nonzero: a C call, where ndarray.all() goes through numpy's Python wrappers.
+        if np.count_nonzero(self.present) == self.present.size:
             team, rid, xy, heading = (
                 truth.robot_team,
                 truth.robot_id,
@@ -256,7 +266,54 @@ class Simulator:
             team, rid = truth.robot_team[rows], truth.robot_id[rows]
             xy, heading = truth.robot_pos[rows], truth.robot_heading[rows]
         packets = self.vision.frame(self.t, truth.ball_pos, True, team, rid, xy, heading)
-        return StepResult(self.t, packets, ref_msg, events, truth)
+        return frozen_record(StepResult, self.t, packets, ref_msg, events, truth)
+
+    def _compiled_frame(self, slots: np.ndarray, rows: np.ndarray):
+        """The radio, the firmware and the physics of one frame in one compiled call
+        (frame_kernel.sim_frame): the same kernels, in the same order, as the Python path."""
+        radio, ph = self.radio, self.physics
+        k = len(slots)
+        draws = radio.prepare_send(k) if k else _NO_DRAWS
+        n0, t0 = radio._in_flight, ph.t
+        q0, v0 = ph._qpos.copy(), ph._qvel.copy()
+        sent, radio._in_flight, touch, touch_speed, dribbling, ph.t = sim_frame(
+            self.t,
+            slots,
+            rows,
+            draws,
+            radio.loss_prob,
+            radio.latency,
+            radio._due,
+            radio._slot,
+            radio._cmd,
+            n0,
+            radio.current,
+            radio._heard,
+            COMMAND_TIMEOUT,
+            self._drib_min_rpm,
+            self._max_kick,
+            self._max_chip,
+            self._setpoint,
+            self._limits,
+            ph._ctrl,
+            ph._qpos,
+            ph._qvel,
+            ph._xfrc,
+            ph._idx,
+            ph._ri,
+            ph._rf,
+            self.present,
+            ph.state,
+            ph.params,
+            ph._walls,
+            *ph._filters,
+            ph.h,
+            ph.substeps,
+            t0,
+        )
+        radio.lost += k - (sent - n0)
+        touches, crashes = ph.finish_frame(touch, touch_speed, t0, q0, v0)
+        return touches, crashes, dribbling
 
     def _pack_commands(self, commands) -> tuple[np.ndarray, np.ndarray]:
         """Slots and command rows for this frame; bad commands are counted and dropped."""
@@ -274,8 +331,8 @@ class Simulator:
                 slots.append(slot)
                 rows.extend(row)  # flat: numpy converts a flat list faster
         if not slots:
-            return np.zeros(0, int), np.zeros((0, 6))
-        return np.array(slots), np.array(rows, float).reshape(-1, 6)
+            return _NO_SLOTS, _NO_ROWS
+        return np.array(slots, np.int64), np.array(rows, float).reshape(-1, 6)
 
     def truth(self) -> SimTruth:
         return self._last_truth
@@ -283,21 +340,22 @@ class Simulator:
     def _make_truth(self, touches, crashes, dribbling) -> SimTruth:
         pos, heading, vel, omega = self.physics.robot_state()
         bpos, bvel = self.physics.ball_state()
-        return SimTruth(
-            t=self.t,
-            frame=self.frame,
-            ball_pos=bpos,
-            ball_vel=bvel,
-            robot_team=self._slot_team,
-            robot_id=self._slot_id,
-            robot_present=self.present.copy(),
-            robot_pos=pos,
-            robot_heading=heading,
-            robot_vel=vel,
-            robot_omega=omega,
-            robot_dribbling=np.asarray(dribbling, bool),
-            touches=tuple(touches),
-            crashes=tuple(crashes),
+        return frozen_record(
+            SimTruth,
+            self.t,
+            self.frame,
+            bpos,
+            bvel,
+            self._slot_team,
+            self._slot_id,
+            self.present.copy(),
+            pos,
+            heading,
+            vel,
+            omega,
+            np.asarray(dribbling, bool),
+            tuple(touches),
+            tuple(crashes),
         )
 
 

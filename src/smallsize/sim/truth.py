@@ -7,7 +7,7 @@ metres, radians, seconds. Teams are the `Team` enum values of ssl_gc_common.prot
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from enum import Enum
 
 import numpy as np
@@ -76,3 +76,31 @@ class SimTruth:
 
     def team_rows(self, team: int) -> np.ndarray:
         return np.flatnonzero((self.robot_team == team) & self.robot_present)
+
+
+_new_object = object.__new__
+
+
+def frozen_record(cls, *values):
+    """cls(*values) for a frozen dataclass of plain fields (no __post_init__, no slots), built
+    without the generated __init__, which sets each field through object.__setattr__: several
+    times cheaper for the records made every frame (SimTruth, StepResult, RefereeUpdate). The
+    values are every field's, in declaration order; the object is the one __init__ makes."""
+    names = _field_names(cls)
+    if len(values) != len(names):
+        raise TypeError(f"{cls.__name__} takes {len(names)} values, got {len(values)}")
+    obj = _new_object(cls)
+    obj.__dict__.update(zip(names, values, strict=False))  # lengths checked above
+    return obj
+
+
+_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
+
+
+def _field_names(cls) -> tuple[str, ...]:
+    names = _FIELD_NAMES.get(cls)
+    if names is None:
+        if "__slots__" in cls.__dict__ or hasattr(cls, "__post_init__"):
+            raise TypeError(f"{cls.__name__} is not a plain dataclass")
+        names = _FIELD_NAMES[cls] = tuple(f.name for f in fields(cls))
+    return names

@@ -141,6 +141,61 @@ def _camera_kernel(
     return robots, seen, balls, ball_seen
 
 
+@numba.njit(cache=True)
+def _detect_and_encode(
+    cams,
+    robot_xy,
+    robot_heading,
+    robot_keep,
+    noise_xy,
+    noise_a,
+    ball,
+    ball_keep,
+    ball_noise,
+    ball_present,
+    scalars,
+    cam_ids,
+    frame_number,
+    robot_team,
+    robot_id,
+):
+    """_camera_kernel, then encode_detections, in one call (no arrays in between to box).
+    scalars: overlap, robot radius, robot height, ball radius, pixels per m, image width,
+    image height, capture time, send time, robot height in mm."""
+    robots, seen, balls, ball_seen = _camera_kernel(
+        cams,
+        robot_xy,
+        robot_heading,
+        robot_keep,
+        noise_xy,
+        noise_a,
+        ball,
+        ball_keep,
+        ball_noise,
+        ball_present,
+        scalars[0],
+        scalars[1],
+        scalars[2],
+        scalars[3],
+        scalars[4],
+        scalars[5],
+        scalars[6],
+    )
+    return encode_detections(
+        cam_ids,
+        frame_number,
+        scalars[7],
+        scalars[8],
+        robots,
+        seen,
+        robot_team,
+        robot_id,
+        balls,
+        ball_seen,
+        scalars[9],
+    )
+
+
 class VisionEmulator:
     """Turns exact states into camera packets, with noise, losses and latency."""
 
@@ -181,8 +236,51 @@ class VisionEmulator:
 
         Returns (robots (cams, n, 5), seen (cams, n), balls (cams, 4), ball_seen (cams,)).
         """
+        keep, noise_xy, noise_a, ball_keep, ball_noise = self._draws(len(robot_xy))
+        r = self.realism
+        return _camera_kernel(
+            self.cam_pos,
+            np.ascontiguousarray(robot_xy, float),
+            np.ascontiguousarray(robot_heading, float),
+            keep,
+            noise_xy,
+            noise_a,
+            np.ascontiguousarray(ball_pos, float),
+            ball_keep,
+            ball_noise,
+            ball_present,
+            r.camera_overlap,
+            self.robot_radius,
+            self.robot_height,
+            self.ball_radius,
+            _PIXELS_PER_M,
+            float(_IMAGE_W),
+            float(_IMAGE_H),
+        )
+
+    def _scalars(self, t: float) -> np.ndarray:
+        """The scalars of _detect_and_encode for a capture at t."""
+        r = self.realism
+        return np.array(
+            (
+                r.camera_overlap,
+                self.robot_radius,
+                self.robot_height,
+                self.ball_radius,
+                _PIXELS_PER_M,
+                float(_IMAGE_W),
+                float(_IMAGE_H),
+                t,
+                t + r.vision_processing,
+                self.robot_height * 1000.0,
+            )
+        )
+
+    def _draws(self, n: int):
+        """This frame's randomness for n robots: robot kept (n, cams), robot noise (cams, n, 2)
+        and (cams, n), ball kept (cams,), ball noise (cams, 2)."""
         r, rng = self.realism, self.rng
-        n_cam, n = len(self.cam_ids), len(robot_xy)
+        n_cam = len(self.cam_ids)
         # Draw the randomness here, with numpy's Generator, so a seed replays the same run.
         keep = (
             rng.random((n, n_cam)) >= r.robot_missing_prob
@@ -209,25 +307,7 @@ class VisionEmulator:
             if r.ball_pos_sigma > 0
             else _constant((n_cam, 2), 0.0)
         )
-        return _camera_kernel(
-            self.cam_pos,
-            np.ascontiguousarray(robot_xy, float),
-            np.ascontiguousarray(robot_heading, float),
-            keep,
-            noise_xy,
-            noise_a,
-            np.ascontiguousarray(ball_pos, float),
-            ball_keep,
-            ball_noise,
-            ball_present,
-            r.camera_overlap,
-            self.robot_radius,
-            self.robot_height,
-            self.ball_radius,
-            _PIXELS_PER_M,
-            float(_IMAGE_W),
-            float(_IMAGE_H),
-        )
+        return keep, noise_xy, noise_a, ball_keep, ball_noise
 
     def capture(
         self,
@@ -259,21 +339,23 @@ class VisionEmulator:
         """Capture at t, queue with latency, return the packets due at t (capture order)."""
         self.frame_number += 1
         due_at = t + self.realism.vision_latency
-        robots, seen, balls, ball_seen = self._detect(
-            ball_pos, ball_present, robot_xy, robot_heading
-        )
-        buf, ends = encode_detections(
+        keep, noise_xy, noise_a, ball_keep, ball_noise = self._draws(len(robot_xy))
+        buf, ends = _detect_and_encode(
+            self.cam_pos,
+            np.ascontiguousarray(robot_xy, float),
+            np.ascontiguousarray(robot_heading, float),
+            keep,
+            noise_xy,
+            noise_a,
+            np.ascontiguousarray(ball_pos, float),
+            ball_keep,
+            ball_noise,
+            ball_present,
+            self._scalars(t),
             self.cam_ids,
             self.frame_number,
-            t,
-            t + self.realism.vision_processing,
-            robots,
-            seen,
             np.ascontiguousarray(robot_team, np.int64),
             np.ascontiguousarray(robot_id, np.int64),
-            balls,
-            ball_seen,
-            self.robot_height * 1000.0,
         )
         data, start = buf.tobytes(), 0
         parse, pending = wrapper_pb2.SSL_WrapperPacket.FromString, self._pending

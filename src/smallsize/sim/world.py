@@ -32,6 +32,19 @@ _HULL_GROUP = 1
 _BALL_GROUP = 2
 _WALL_GROUP = 4
 _FACE_GROUP = 8
+# A hull or the ball that cannot reach a wall within the coming frame moves to its "far" group
+# for that frame (Physics decides): the same contacts with robots and faces as before, but
+# MuJoCo skips its wall tests (a long wall's bounding sphere covers most of the field, so
+# without this every robot was tested against every long wall at every sub-step).
+_HULL_FAR_GROUP = 16
+_BALL_FAR_GROUP = 32
+# (contype, conaffinity) of each geom kind, near a wall (as compiled) and far from them.
+HULL_FILTER = (_HULL_GROUP, _HULL_GROUP | _WALL_GROUP)
+HULL_FAR_FILTER = (_HULL_FAR_GROUP, _HULL_FAR_GROUP | _HULL_GROUP)
+BALL_FILTER = (_BALL_GROUP, _FACE_GROUP | _WALL_GROUP)
+BALL_FAR_FILTER = (_BALL_FAR_GROUP, _FACE_GROUP)
+FACE_FILTER = (_FACE_GROUP, _BALL_GROUP)
+WALL_FILTER = (_WALL_GROUP, _HULL_GROUP | _BALL_GROUP)
 # Ball/robot restitution about 0.6 (ER-Force measurement): a damping ratio well under 1.
 _BALL_ROBOT_SOLREF = "0.004 0.35"
 
@@ -63,7 +76,7 @@ def _box(name: str, center, half, group: int, rgba: str = "0.9 0.9 0.9 1") -> st
     return (
         f'<geom name="{name}" type="box" pos="{cx:.4f} {cy:.4f} {cz:.4f}" '
         f'size="{hx:.4f} {hy:.4f} {hz:.4f}" contype="{group}" '
-        f'conaffinity="{_HULL_GROUP | _BALL_GROUP}" '
+        f'conaffinity="{WALL_FILTER[1]}" '
         f'rgba="{rgba}"/>'
     )
 
@@ -121,10 +134,10 @@ def build_mjcf(field: FieldGeometry, slots: list[RobotSlot], timestep: float) ->
             f'<joint name="r{i}y" type="slide" axis="0 1 0"/>'
             f'<joint name="r{i}w" type="hinge" axis="0 0 1"/>'
             f'<geom name="robot{i}" type="mesh" mesh="{mesh_name[spec]}" mass="0" '
-            f'contype="{_FACE_GROUP}" conaffinity="{_BALL_GROUP}" '
+            f'contype="{FACE_FILTER[0]}" conaffinity="{FACE_FILTER[1]}" '
             f'friction="0.3 0.005 0.0001" rgba="{color}"/>'
             f'<geom name="hull{i}" type="sphere" size="{spec.radius}" pos="0 0 {spec.height / 2}" '
-            f'mass="{spec.mass}" contype="{_HULL_GROUP}" conaffinity="{_HULL_GROUP | _WALL_GROUP}" '
+            f'mass="{spec.mass}" contype="{HULL_FILTER[0]}" conaffinity="{HULL_FILTER[1]}" '
             f'friction="0.3 0.005 0.0001" group="3"/>'
             "</body>"
         )
@@ -154,7 +167,7 @@ def build_mjcf(field: FieldGeometry, slots: list[RobotSlot], timestep: float) ->
     <body name="ball" pos="0 0 {BALL_RADIUS}">
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="{BALL_RADIUS}" mass="{BALL_MASS}"
-            contype="{_BALL_GROUP}" conaffinity="{_FACE_GROUP | _WALL_GROUP}"
+            contype="{BALL_FILTER[0]}" conaffinity="{BALL_FILTER[1]}"
             friction="0.2 0.005 0.0001" solref="{_BALL_ROBOT_SOLREF}" condim="3"
             rgba="1 0.5 0 1"/>
     </body>

@@ -21,10 +21,22 @@ Then: a ball rolling freely (ball figures, rolling phase only), flat kicks by a 
 frame captured after the kick as 1; `flat_kicks_called_chip`: ones taken for a chip at any time),
 chips (`chip_touchdown_err_m`: first touchdown predicted from the data of the first 0.15 s of
 flight against the simulator's, where the ball in free flight met the ground; our chips, whose
-orders perception knows; `their_chip_*`: the opponent's, from vision alone;
-`*_sigma_m`: the uncertainty the prediction reports), and the update time per camera packet
+orders perception knows, each at a random elevation; `their_chip_*`: the opponent's, from vision
+alone; `*_sigma_m`: the uncertainty the prediction reports; `*_misses`: which chips, in order,
+missed 0.15 m or were not recognised in time), and the update time per camera packet
 (`update_ms_per_packet`: `Perception.process`, one core; `world_ms_per_frame` is the per-frame
 `world()` call on top).
+
+The opponent plays as a real one does: its kickers are robots, not random draws. Its chip
+plate gives each robot one elevation (`ChipKickers`: the team's drawn once, 35-60 degrees, each
+robot within 1.5 degrees of it, each chip scattered by 0.5 degrees; `their_chip_angle_deg`),
+and it kicks flat (passes) before it chips (`their_kick_*`, 12 flat kicks; `--no-their-kicks`
+leaves them out). Perception is told none of it: it learns, per team, the chip elevation from
+the chips it saw land and how straight the team kicks from its flat kicks and chips. Their flat
+kicks are run again after their chips (`their_flat_kicks_called_chip_after_chips`), when
+perception expects their chips. The simulator kicks exactly along the robot's heading; real
+kickers stray by a degree or more, which is why the learned direction prior never goes below
+`KickConfig.heading_sigma_min`.
 
 Targets: robot position error below the measurement noise, robot velocity <= 0.05 m/s, ball
 velocity <= 0.1 m/s, update <= 0.3 ms per camera packet.
@@ -37,6 +49,7 @@ import cProfile
 import io
 import math
 import pstats
+import sys
 import time
 from typing import Any
 
@@ -378,15 +391,24 @@ def _place_for_kick(sim: Simulator, team: int, rid: int, pos, heading: float) ->
     sim.teleport_ball((*ball, BALL_R))
 
 
-def kick_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
+def kicks_since(per: Timed, n0: int) -> list:
+    """The kicks detected since the kick counter read n0 (`per.kicks` keeps only the last 32,
+    so its length stops growing in a long run)."""
+    new = min(per.counters["kicks_detected"] - n0, 32)
+    return per.kicks[-new:] if new > 0 else []
+
+
+def kick_phase(sim: Simulator, per: Timed, n: int, rng, team: int = BLUE) -> dict[str, Any]:
+    """n flat kicks by `team` (ours: the order known to perception; theirs: vision only)."""
     frames_list, speed_err, dir_err, kicker_ok, called_chip = [], [], [], [], 0
+    detail: list[dict[str, Any]] = []
     for k in range(n):
         rid = k % 11
         pos = (rng.uniform(-3, 3), rng.uniform(-2, 2))
         speed = rng.uniform(2.0, 6.5)
-        place_visible(sim, per, rid, pos, rng)
-        n_kicks = len(per.kicks)
-        kick_cmd = {BLUE: [RobotCommand(rid, kick_speed=speed)]}
+        place_visible(sim, per, rid, pos, rng, team)
+        n_kicks = per.counters["kicks_detected"]
+        kick_cmd = {team: [RobotCommand(rid, kick_speed=speed)]}
         first_after = None
         true_speed = None
         detected_at = None
@@ -400,7 +422,7 @@ def kick_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
                     true_speed = touch.speed
                     true_dir = math.atan2(out.truth.ball_vel[1], out.truth.ball_vel[0])
             per.step(out.vision, now=out.t)
-            if first_after is not None and len(per.kicks) > n_kicks:
+            if first_after is not None and kicks_since(per, n_kicks):
                 if detected_at is None:
                     detected_at = out.t
                     ev = per.kicks[-1]
@@ -409,23 +431,28 @@ def kick_phase(sim: Simulator, per: Timed, n: int, rng) -> dict[str, Any]:
                     break
         if first_after is None:
             continue
-        if len(per.kicks) == n_kicks:
+        detail.append({"k": k, "pos": [round(v, 2) for v in pos], "speed": round(speed, 2)})
+        if not kicks_since(per, n_kicks):
             frames_list.append(None)
+            detail[-1]["t_kick"] = round(first_after, 4)
             continue
-        called_chip += any(e.chip for e in per.kicks[n_kicks:])
+        called_chip += any(e.chip for e in kicks_since(per, n_kicks))
         frames_list.append(int(round((ev.t_detected - first_after) / sim.frame_dt)) + 1)
+        detail[-1]["frames"] = frames_list[-1]
         speed_err.append(abs(ev.speed - true_speed))
         dir_err.append(abs((ev.direction - true_dir + math.pi) % (2 * math.pi) - math.pi))
-        kicker_ok.append(ev.robot == (BLUE, rid))
+        kicker_ok.append(ev.robot == (team, rid))
     detected = [f for f in frames_list if f is not None]
+    pre = "" if team == BLUE else "their_"
     return {
-        "kick_detect_frames": max(detected) if detected else None,
-        "kick_detect_frames_mean": round(float(np.mean(detected)), 2) if detected else None,
-        "kicks_detected": f"{len(detected)}/{len(frames_list)}",
-        "kick_speed_err_mps": round(float(np.mean(speed_err)), 3) if speed_err else None,
-        "kick_dir_err_rad": round(float(np.mean(dir_err)), 4) if dir_err else None,
-        "kicker_identified": f"{sum(kicker_ok)}/{len(kicker_ok)}",
-        "flat_kicks_called_chip": f"{called_chip}/{len(frames_list)}",
+        f"{pre}kick_detect_frames": max(detected) if detected else None,
+        f"{pre}kick_detect_frames_mean": round(float(np.mean(detected)), 2) if detected else None,
+        f"{pre}kicks_detected": f"{len(detected)}/{len(frames_list)}",
+        f"{pre}kick_speed_err_mps": round(float(np.mean(speed_err)), 3) if speed_err else None,
+        f"{pre}kick_dir_err_rad": round(float(np.mean(dir_err)), 4) if dir_err else None,
+        f"{pre}kicker_identified": f"{sum(kicker_ok)}/{len(kicker_ok)}",
+        f"{pre}flat_kicks_called_chip": f"{called_chip}/{len(frames_list)}",
+        f"_{pre}kick_detail": detail,
     }
 
 
@@ -437,19 +464,41 @@ def first_touchdown(prev_pos: np.ndarray, prev_vel: np.ndarray) -> np.ndarray:
     return prev_pos[:2] + prev_vel[:2] * t
 
 
-def chip_phase(sim: Simulator, per: Timed, n: int, rng, team: int = BLUE) -> dict[str, Any]:
-    """n chips by `team`: ours (BLUE) with our orders known to perception, or theirs (vision
-    only). The touchdown predicted at the first frame 0.15 s after the kick, against the
-    simulator's."""
+class ChipKickers:
+    """The opponent's chip kickers, as real ones are: a chip plate gives each robot one
+    elevation. The team's elevation is drawn once (35-60 degrees; SSL robots chip at 40-60),
+    each robot's plate is off it by up to 1.5 degrees, and each chip scatters by 0.5 degrees
+    (contact, spin). Perception is never told any of it: it learns from the chips it sees."""
+
+    def __init__(self, rng: np.random.Generator, n_robots: int = 16) -> None:
+        self.rng = rng
+        self.team_deg = float(rng.uniform(35.0, 60.0))
+        self.robot_deg = self.team_deg + rng.uniform(-1.5, 1.5, n_robots)
+
+    def angle(self, rid: int) -> float:
+        return float(self.robot_deg[rid] + self.rng.normal(0.0, 0.5))
+
+
+def chip_phase(
+    sim: Simulator, per: Timed, n: int, rng, team: int = BLUE, kickers: ChipKickers | None = None
+) -> dict[str, Any]:
+    """n chips by `team`: ours (BLUE) with our orders known to perception (each at a random
+    elevation, 30-60 degrees), or theirs (vision only; elevations from `kickers`). The
+    touchdown predicted at the first frame 0.15 s after the kick, against the simulator's."""
     errs, sigmas, recognised, t_rec = [], [], 0, []
+    detail: list[dict[str, Any]] = []
+    misses: list[int] = []
     for k in range(n):
         rid = (k + 3) % 11
         pos = (rng.uniform(-3.5, 3.5), rng.uniform(-2.5, 2.5))
         speed = rng.uniform(2.0, 3.0)
         angle = rng.uniform(30.0, 60.0)
-        place_visible(sim, per, rid, pos, rng, team)
-        n_kicks = len(per.kicks)
+        if kickers is not None:
+            angle = kickers.angle(rid)
+        heading = place_visible(sim, per, rid, pos, rng, team)
+        n_kicks = per.counters["kicks_detected"]
         cmd = {team: [RobotCommand(rid, kick_speed=speed, kick_angle_deg=angle)]}
+        cams: set[int] = set()
         t_kick = None
         prev = None
         touchdown = None
@@ -468,13 +517,18 @@ def chip_phase(sim: Simulator, per: Timed, n: int, rng, team: int = BLUE) -> dic
                     touchdown = first_touchdown(*prev)
                 flying = tr.ball_pos[2] > BALL_R + 1e-4
                 prev = (tr.ball_pos.copy(), tr.ball_vel.copy()) if flying else None
+            if t_kick is not None:
+                for p in out.vision:
+                    d = p.detection
+                    if p.HasField("detection") and len(d.balls) and d.t_capture <= t_kick + 0.15:
+                        cams.add(d.camera_id)
             per.step(out.vision, now=out.t)
             # the estimate made from the data of the first 0.15 s of flight
             if (
                 t_kick is not None
                 and predicted is None
                 and per.t_capture >= t_kick + 0.15 - 1e-6
-                and len(per.kicks) > n_kicks
+                and kicks_since(per, n_kicks)
             ):
                 ev = per.kicks[-1]
                 if ev.chip and ev.touchdown is not None:
@@ -488,9 +542,19 @@ def chip_phase(sim: Simulator, per: Timed, n: int, rng, team: int = BLUE) -> dic
                 break
         if touchdown is None:
             continue
+        row = {"pos": [round(v, 2) for v in pos], "heading": round(heading, 2)}
+        row.update(speed=round(speed, 2), angle=round(angle, 1), cams=sorted(cams))
+        row["kick"] = bool(kicks_since(per, n_kicks))
         if predicted is not None and predicted is not False:
             recognised += 1
             errs.append(float(np.hypot(*(predicted - touchdown))))
+            if errs[-1] >= 0.15:
+                misses.append(k)
+            row.update(err=round(errs[-1], 3), sigma=round(sigmas[-1], 3))
+            row["fit_angle"] = round(math.degrees(math.atan2(ev.vel[2], np.hypot(*ev.vel[:2]))), 1)
+        else:
+            misses.append(k)
+        detail.append(row)
     e = np.asarray(errs)
     sd = np.asarray(sigmas)
     pre = "" if team == BLUE else "their_"
@@ -512,6 +576,10 @@ def chip_phase(sim: Simulator, per: Timed, n: int, rng, team: int = BLUE) -> dic
         f"{pre}chip_err_within_2_sigma": (
             f"{int((e <= 2.0 * sd).sum())}/{len(e)}" if np.isfinite(sd).any() else None
         ),
+        # which chips (in order, from 0) missed 0.15 m or were not recognised in time: a
+        # learned elevation helps from the second chip of a team on
+        f"{pre}chip_misses": misses,
+        f"_{pre}chip_detail": detail,
     }
 
 
@@ -538,6 +606,13 @@ def main(argv: list[str]) -> dict[str, Any]:
     parser.add_argument("--seconds", type=float, default=6.0, help="robot tracking phase")
     parser.add_argument("--kicks", type=int, default=12, help="flat kicks and chips, each")
     parser.add_argument("--profile", action="store_true", help="print the top of cProfile")
+    parser.add_argument("--detail", action="store_true", help="each chip, to stderr")
+    parser.add_argument(
+        "--no-their-kicks",
+        dest="their_kicks",
+        action="store_false",
+        help="the opponent chips without kicking flat first (nothing learned of its kickers)",
+    )
     args = parser.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     sim = Simulator(
@@ -565,9 +640,30 @@ def main(argv: list[str]) -> dict[str, Any]:
         result.update(rolling_phase(sim, per))
         result.update(kick_phase(sim, per, args.kicks, rng))
         result.update(chip_phase(sim, per, args.kicks, rng, BLUE))
-        result.update(chip_phase(sim, per, args.kicks, rng, YELLOW))
+        # the opponent kicks flat (passes) before it chips, as in a match (own generator: the
+        # chips are the same with --no-their-kicks)
+        if args.their_kicks:
+            result.update(
+                kick_phase(sim, per, args.kicks, np.random.default_rng([args.seed, 2]), YELLOW)
+            )
+        kickers = ChipKickers(np.random.default_rng([args.seed, 1]))
+        result.update(chip_phase(sim, per, args.kicks, rng, YELLOW, kickers))
+        result["their_chip_angle_deg"] = round(kickers.team_deg, 1)
+        if args.their_kicks:
+            # and flat again, now that perception expects their chips: still flat?
+            after = kick_phase(sim, per, args.kicks, np.random.default_rng([args.seed, 3]), YELLOW)
+            result["their_flat_kicks_called_chip_after_chips"] = after[
+                "their_flat_kicks_called_chip"
+            ]
+            result["their_kick_detect_frames_after_chips"] = after["their_kick_detect_frames"]
+            result["_their_kick_after_chips_detail"] = after["_their_kick_detail"]
         if prof:
             prof.disable()
+    for key in [k for k in result if k.startswith("_")]:
+        rows = result.pop(key)
+        if args.detail:
+            for row in rows:
+                print(key[1:], row, file=sys.stderr)
     result["update_ms_per_packet"] = round(per.process_s / max(per.process_n, 1) * 1000, 4)
     result["world_ms_per_frame"] = round(per.world_s / max(per.world_n, 1) * 1000, 4)
     result["camera_packets"] = per.process_n

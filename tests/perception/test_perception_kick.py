@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 import pytest
 
 from smallsize.geom.field import BallModel
+from smallsize.perception.ball import BallTracker
+from smallsize.perception.config import BallFilterConfig, KickConfig
 from smallsize.perception.kick import ChipPrior, KickEvent, fit_chip, fit_flat, project
 from smallsize.perception.trajectory import GRAVITY, BallTrajectory
 
@@ -40,7 +43,7 @@ def test_a_source_that_reports_height_gives_the_chip_directly():
     assert np.allclose(fit.params, [*p0, *v], atol=1e-6)
 
 
-def test_a_chip_straight_at_a_far_camera_needs_the_kick_order():
+def test_a_chip_straight_at_a_far_camera_needs_the_kick_order_or_what_its_team_showed():
     # One camera 2.5 m away, the ball flying straight at it: a faster, higher flight has nearly
     # the same image for 0.15 s as a slower, lower one, and vision alone picks the wrong one.
     # With the kicker's order (speed, elevation) the fit is sure, and right.
@@ -66,6 +69,53 @@ def test_a_chip_straight_at_a_far_camera_needs_the_kick_order():
         sds.append(math.sqrt(float(np.linalg.eigvalsh(cov)[-1])))
     assert errs[0] > 0.3
     assert errs[1] < 0.1 and sds[1] < 0.1 and errs[1] < 3.0 * sds[1]
+    # The opponent's chip: no order, but what its earlier kicks showed (its chip plate's
+    # elevation, within 2 degrees, and that it kicks straight, within 1 degree) does it too.
+    learned = ChipPrior(heading, 0.02, (0.0, 0.0), angle + math.radians(1.5), 0.035)
+    fit = fit_chip(tau, g, cam, nan, p0, 0.005, 0.0014, R, learned)
+    _, down, cov = fit.touchdown()
+    err = float(np.linalg.norm(down - true_down))
+    assert err < 0.1 and err < 3.0 * math.sqrt(float(np.linalg.eigvalsh(cov)[-1]))
+
+
+def test_a_team_chip_elevation_is_learned_from_its_chips_and_outliers_do_not_count():
+    tracker = BallTracker(BallFilterConfig(), KickConfig())
+    kc = tracker.kick_cfg
+    # nothing seen: the configured prior
+    assert tracker.chip_angle(1) == pytest.approx(
+        (kc.chip_angle_prior, math.hypot(kc.chip_angle_prior_sigma, kc.chip_angle_spread))
+    )
+    plate = math.radians(55.0)
+    tracker.chip_angles[1] = deque([(plate + e, 0.01) for e in (0.01, -0.02, 0.015)])
+    mean, sd = tracker.chip_angle(1)
+    assert mean == pytest.approx(plate, abs=0.01)
+    assert kc.chip_angle_spread <= sd < 0.05
+    # a chip that was deflected in the air: left out
+    tracker.chip_angles[1].append((math.radians(30.0), 0.01))
+    assert tracker.chip_angle(1)[0] == pytest.approx(plate, abs=0.01)
+    # the other team is another team
+    assert tracker.chip_angle(2)[0] == kc.chip_angle_prior
+
+
+def test_how_straight_a_team_kicks_is_learned_with_a_margin():
+    tracker = BallTracker(BallFilterConfig(), KickConfig())
+    kc = tracker.kick_cfg
+    assert tracker.kick_direction_sigma(1) == kc.heading_prior_sigma
+    tracker.kick_offsets[1] = deque([0.01, -0.01])  # too few to tell
+    assert tracker.kick_direction_sigma(1) == kc.heading_prior_sigma
+    rng = np.random.default_rng(1)
+    tracker.kick_offsets[1] = deque(rng.normal(0.0, 0.03, 5))
+    few = tracker.kick_direction_sigma(1)
+    tracker.kick_offsets[1] = deque(rng.normal(0.0, 0.03, 30))
+    many = tracker.kick_direction_sigma(1)
+    # an upper bound of the scatter: wider after 5 kicks than after 30, and covering it
+    assert kc.heading_prior_sigma >= few > many >= 0.03
+    # exact kicks (a simulator) are not taken for better than real kickers can be
+    tracker.kick_offsets[1] = deque([0.0] * 10)
+    assert tracker.kick_direction_sigma(1) == kc.heading_sigma_min
+    # a deflected kick is left out
+    tracker.kick_offsets[1].append(1.0)
+    assert tracker.kick_direction_sigma(1) == kc.heading_sigma_min
 
 
 def test_a_flat_kick_fit_follows_the_two_phase_model():

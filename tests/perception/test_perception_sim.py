@@ -290,3 +290,131 @@ def test_the_world_is_team_normalized_from_the_referee_side():
     assert w.their_robot(0).pos[0] == pytest.approx(2.0, abs=0.01)
     per.set_side_from_referee(blue_team_on_positive_half=False)
     assert per.world_at_capture().our_robot(0).pos[0] == pytest.approx(2.0, abs=0.01)
+
+
+# ----- their chips: what their kickers showed before -----------------------------------------
+
+THEIR_CHIP_DEG = 55.0  # the opponent's chip plate (perception is never told)
+
+
+def kick_flat(sim, per, team, pos, heading, speed):
+    """A flat kick by (team, robot 0); steps until its analysis is over. The kick event."""
+    other = YELLOW if team == BLUE else BLUE
+    sim.teleport_robot(other, 0, (-5.0, -4.0), 0.0)
+    d = np.array([math.cos(heading), math.sin(heading)])
+    sim.teleport_robot(team, 0, pos, heading)
+    sim.teleport_ball((*(np.asarray(pos) + d * (0.08 + R + 0.002)), R))
+    for _ in range(25):
+        step(sim, per)
+    n = per.counters["kicks_detected"]
+    cmd = {team: [RobotCommand(0, kick_speed=speed)]}
+    kicked = False
+    for _ in range(40):
+        out = step(sim, per, {} if kicked else cmd)
+        kicked = kicked or any(t.kind is TouchKind.KICK for t in out.truth.touches)
+    assert kicked and per.counters["kicks_detected"] == n + 1
+    return per.kicks[-1]
+
+
+def land(sim, per):
+    """Step until perception has seen the chip in flight come down."""
+    n = per.counters["chips_landed"]
+    for _ in range(60):
+        step(sim, per)
+        if per.counters["chips_landed"] > n:
+            return
+    raise AssertionError("the chip never landed")
+
+
+def watch_their_play(sim, per):
+    """What perception sees of the opponent before the chips under test: three passes and
+    one chip that all four cameras see."""
+    for pos, heading, speed in (
+        ((1.0, -0.5), 2.2, 4.0),
+        ((-1.5, 1.0), -0.4, 3.0),
+        ((0.5, 1.2), -2.0, 3.5),
+    ):
+        assert not kick_flat(sim, per, YELLOW, pos, heading, speed).chip
+    kick, touchdown, cams, _ = chip_and_predict(
+        sim, per, YELLOW, (0.3, 0.2), -0.6, 3.0, THEIR_CHIP_DEG
+    )
+    assert len(cams) == 4 and kick.chip
+    land(sim, per)
+    # what it learned of their kickers: the elevation, and that they kick straight
+    angle, sd = per.ball.chip_angle(YELLOW)
+    assert abs(math.degrees(angle) - THEIR_CHIP_DEG) < 1.0 and sd < math.radians(3.0)
+    assert per.ball.kick_direction_sigma(YELLOW) < 0.05
+
+
+# One camera only, nearly above the ball, or straight at a far camera: vision alone cannot tell
+# a faster, higher flight from a slower, lower one in 0.15 s; their kickers' elevation and
+# straightness, seen in their earlier kicks, can.
+THEIR_HARD_CHIPS = {
+    k: OUR_CHIPS[k] for k in ("one camera, across", "below camera 1", "at a far camera")
+}
+
+
+@pytest.mark.parametrize(
+    "seed, pos, heading, speed, angle, n_cams", THEIR_HARD_CHIPS.values(), ids=THEIR_HARD_CHIPS
+)
+def test_their_chip_seen_by_one_camera_is_predicted_once_their_kickers_were_seen(
+    seed, pos, heading, speed, angle, n_cams
+):
+    sim, per = make(blue=1, yellow=1, seed=seed)
+    watch_their_play(sim, per)
+    deg = THEIR_CHIP_DEG + 0.7  # this robot's plate, a little off the team's
+    kick, touchdown, cams, z_err = chip_and_predict(sim, per, YELLOW, pos, heading, speed, deg)
+    assert len(cams) == n_cams == 1
+    assert kick.chip and kick.robot == (YELLOW, 0)
+    err = float(np.linalg.norm(kick.touchdown[1] - touchdown))
+    assert err < 0.15
+    assert err < 3.0 * kick.touchdown_sigma + 0.01
+    assert np.mean(z_err) < 0.05
+    # and their flat kicks stay flat
+    assert not kick_flat(sim, per, YELLOW, (-2.0, -1.0), 2.4, 3.0).chip
+
+
+def test_their_chip_straight_at_a_far_camera_is_recognised_without_a_kick_order():
+    # Its image creeps away from the kicker too slowly to call a kick, and no new ball track
+    # starts: the ball leaving the kicker's face is watched until its flight shows.
+    seed, pos, heading, speed, angle, _ = OUR_CHIPS["at a far camera"]
+    sim, per = make(blue=1, yellow=1, seed=seed)
+    kick, touchdown, cams, _ = chip_and_predict(sim, per, YELLOW, pos, heading, speed, angle)
+    assert cams == {0}
+    assert kick.chip and kick.robot == (YELLOW, 0)
+    assert kick.t_chip_detected - kick.t <= 0.15
+    # nothing known of their kickers yet: unsure, and it says so
+    err = float(np.linalg.norm(kick.touchdown[1] - touchdown))
+    assert err < 3.0 * kick.touchdown_sigma + 0.01
+
+
+def test_a_ball_pushed_slowly_off_their_robot_is_no_kick():
+    sim, per = make(blue=1, yellow=1, seed=12)
+    sim.teleport_robot(BLUE, 0, (-5.0, -4.0), 0.0)
+    pos, heading = np.array([1.0, 1.4]), 0.2  # toward camera 0, as the far-camera chip
+    d = np.array([math.cos(heading), math.sin(heading)])
+    sim.teleport_robot(YELLOW, 0, pos, heading)
+    ball = pos + d * (0.08 + R + 0.002)
+    sim.teleport_ball((*ball, R))
+    for _ in range(25):
+        step(sim, per)
+    sim.teleport_ball((*ball, R), (*(0.7 * d), 0.0))  # leaves the face at 0.7 m/s
+    for _ in range(40):
+        step(sim, per)
+    # watched as a possible chip at a far camera, then let go: it rolls, no kick
+    assert per.counters["slow_departures"] == 1
+    assert per.counters["kicks_detected"] == 0 and not per.kicks
+    w = per.world_at_capture()
+    assert not w.ball.chipped and np.linalg.norm(w.ball.vel[:2]) > 0.3
+
+
+def test_a_ball_placed_where_cameras_overlap_is_one_ball():
+    # each camera starts its own track of a ball that appears out of nowhere: one ball, not two
+    sim, per = make(blue=0, yellow=1, seed=13)
+    sim.teleport_robot(YELLOW, 0, (-5.0, -4.0), 0.0)
+    for place in ((0.1, 0.1), (-0.2, 0.3), (0.3, -0.1)):
+        sim.teleport_ball((*place, R))
+        for _ in range(40):
+            step(sim, per)
+        assert per.ball.candidates() == []
+        assert np.linalg.norm(per.world_at_capture().ball.pos[:2] - norm(place)) < 0.01

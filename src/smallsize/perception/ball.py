@@ -13,6 +13,14 @@ Kicks: when a candidate that started near the primary ball has its second frame 
 away from where the primary ball was, the ball was kicked (or deflected). The kicker is the
 robot whose dribbler was at that place facing the direction of motion. The new track becomes
 the primary ball, and a `KickAnalyzer` watches the next frames to tell a chip from a flat kick.
+A ball that leaves a kicker's face too slowly to call a kick (a chip straight at a far camera
+creeps in its image) is watched the same way, and counts as a kick only once it proves a chip.
+
+What a chip fit cannot see in 0.15 s from one camera (a faster, higher flight looks like a
+slower, lower one) its kicker tells: our own kick order, or for the other team what its earlier
+kicks showed. Per team, the elevations measured from its chips seen through most of their flight
+refine the chip-elevation prior (a chip plate has one elevation), and the kicks' directions off
+their kickers' headings (flat kicks too) say how straight it kicks.
 
 Occlusion and dribbling: a ball held in a robot's dribbler moves with the robot; a ball that
 vanishes next to a robot is assumed hidden by it and moves with it (marked not visible) until it
@@ -23,7 +31,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter, deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -216,6 +224,11 @@ class BallTracker:
         # our robots' recent kick orders: row -> (first and last time it took effect, speed
         # m/s, elevation rad)
         self.kick_orders: dict[int, deque[tuple[float, float, float, float]]] = {}
+        # per team (YELLOW, BLUE): the elevations (rad, 1-sigma) measured from its chips seen
+        # through most of their flight, the newest last
+        self.chip_angles: dict[int, deque[tuple[float, float]]] = {}
+        # per team: how far its kicks (flat and chip) left off the kicker's heading (rad)
+        self.kick_offsets: dict[int, deque[float]] = {}
 
     def reset(self) -> None:
         self.__init__(self.cfg, self.kick_cfg)
@@ -421,9 +434,11 @@ class BallTracker:
             ox, oy, ovx, ovy = p.predicted(p.last_seen, field.ball_model)
         # The first frames of a kick may still have fallen in the primary's gate (a slow chip
         # toward a camera hardly moves in its image at first): find where it left its path.
-        t_before, origin, extra, _ = self._departure(p, t1)
+        t_before, origin, extra, v_path = self._departure(p, t1)
         if origin is not None and self.attach is None:
+            # (its velocity on that path: the frames it took of the kicked ball bent its own)
             ox, oy = origin
+            ovx, ovy = float(v_path[0]), float(v_path[1])
         jump = self._jump
         if jump is not None and jump[0] is p and t1 - jump[1] <= kc.max_absorbed + 0.05:
             # p is itself the kicked ball, taken on a moment ago when its image still moved
@@ -469,7 +484,10 @@ class BallTracker:
         # a kick: fast, away from where the ball was, out of a robot's dribbler
         for cand in (tr, *siblings):
             v = math.hypot(cand.vx, cand.vy)
-            if v < kc.min_speed or math.hypot(cand.vx - ovx, cand.vy - ovy) < kc.min_speed_change:
+            dv = math.hypot(cand.vx - ovx, cand.vy - ovy)
+            # slower: a push, or a chip toward a far camera (its image creeps at first)
+            slow = v < kc.min_speed or dv < kc.min_speed_change
+            if v < 1e-6 or (slow and not (kc.slow_chip_watch and dv >= kc.creep_speed_change)):
                 continue
             cx, cy = cand.vx / v, cand.vy / v
             c1, cx1, cy1 = cand.history[0][:3]
@@ -485,8 +503,29 @@ class BallTracker:
             kicker = self._find_kicker(robots, ox, oy, cx, cy, t_kick)
             if kicker is None:
                 continue
+            tentative = False
+            if slow:
+                _, _, v_kicker, _ = robots.predict(np.array([kicker]), t_kick)
+                if math.hypot(cand.vx - v_kicker[0, 0], cand.vy - v_kicker[0, 1]) < (
+                    kc.creep_speed_change
+                ):
+                    continue  # it moves with the robot: dribbled, not kicked
+                tentative = self._kick_order(kicker, t_kick) is None
             self._start_kick(
-                tr, robots, field, counters, kicker, t_kick, t_before, t1, ox, oy, ovx, ovy, extra
+                tr,
+                robots,
+                field,
+                counters,
+                kicker,
+                t_kick,
+                t_before,
+                t1,
+                ox,
+                oy,
+                ovx,
+                ovy,
+                extra,
+                tentative=tentative,
             )
             return
 
@@ -523,6 +562,12 @@ class BallTracker:
         # path is its own model failing (a ball that was still settling), not the kick
         while cut < len(hist) and hist[cut][0] < t1 - self.kick_cfg.max_absorbed:
             cut += 1
+        if 0 < cut < len(hist):
+            # ...and of what is left, only the frames away from where the ball just was (a
+            # ball jiggling at a robot's face bends its path fit, not a kick)
+            rx, ry = np.median(np.array([(h[1], h[2]) for h in hist[max(cut - 3, 0) : cut]]), 0)
+            while cut < len(hist) and math.hypot(hist[cut][1] - rx, hist[cut][2] - ry) <= thresh:
+                cut += 1
         if cut == len(hist):
             return p.last_seen, None, [], v0
         t_before = hist[cut - 1][0] if cut > 0 else hist[0][0] - 1.0 / 60.0
@@ -557,11 +602,14 @@ class BallTracker:
         _, _, v_kicker, _ = robots.predict(np.array([kicker]), t_before)
         if math.hypot(*(v - v_kicker[0])) < kc.creep_speed_change:
             return  # it moves with the robot: dribbled, not kicked
-        if speed < kc.min_speed and self._kick_order(kicker, t_before) is None:
+        tentative = speed < kc.min_speed and self._kick_order(kicker, t_before) is None
+        if tentative and not kc.slow_chip_watch:
             return  # slow: a push, unless we ordered this robot to kick
         p.reset_velocity(float(v[0]), float(v[1]), 0.25)
         self.carrier = None
         counters["ball_velocity_jumps"] += 1
+        # slow without our order: a push, or a chip straight at a far camera; a kick only
+        # once its flight shows
         self._start_kick(
             p,
             robots,
@@ -576,6 +624,7 @@ class BallTracker:
             float(v_old[0]),
             float(v_old[1]),
             history=absorbed,
+            tentative=tentative,
         )
 
     def _kick_from_nowhere(self, tr, robots, field, counters, speed, ux, uy, t1, x1, y1) -> None:
@@ -643,11 +692,11 @@ class BallTracker:
         ovy,
         extra=(),
         history=None,
+        tentative=False,
     ) -> None:
         speed = math.hypot(tr.vx, tr.vy)
         tr.sliding = True
         tr.v_switch = field.ball_model.k_switch * speed
-        counters["kicks_detected"] += 1
         frames = sum(1 for ft in self.frame_times if t_kick < ft <= tr.last_seen + 1e-6)
         event = KickEvent(
             t=t_kick,
@@ -672,6 +721,7 @@ class BallTracker:
             field.ball_radius,
             prior=self._chip_prior(robots, kicker, t_kick),
             frame_period=self._frame_period(),
+            tentative=tentative,
         )
         seen = set()
         for tt, gx, gy, cam, mz in (*(tr.history if history is None else history), *extra):
@@ -680,8 +730,15 @@ class BallTracker:
                 seen.add(key)
                 self.analyzer.add(tt, np.array([gx, gy]), cam, mz)
         self._jump = None
-        self.last_kick = self.analyzer.event
-        self.kicks.append(self.last_kick)
+        if tentative:
+            counters["slow_departures"] += 1
+        else:
+            self._report_kick(self.analyzer.event, counters)
+
+    def _report_kick(self, event: KickEvent, counters: Counter[str]) -> None:
+        counters["kicks_detected"] += 1
+        self.last_kick = event
+        self.kicks.append(event)
 
     def _chip_prior(self, robots: RobotBank, row: int, t: float) -> ChipPrior:
         """What the kicker says of a chip: its heading and velocity, and our own order."""
@@ -701,9 +758,77 @@ class BallTracker:
                 speed,
                 kc.order_speed_sigma * speed,
             )
-        return ChipPrior(
-            heading, kc.heading_prior_sigma, base, kc.chip_angle_prior, kc.chip_angle_prior_sigma
-        )
+        team = robots.team_id(row)[0]
+        angle, angle_sigma = self.chip_angle(team)
+        return ChipPrior(heading, self.kick_direction_sigma(team), base, angle, angle_sigma)
+
+    def kick_direction_sigma(self, team: int) -> float:
+        """How far (rad, 1-sigma) a kick by `team` may leave off its kicker's heading: the
+        configured default until a few of its kicks were measured, then their scatter (an
+        upper 95 % bound of it, so that a few lucky kicks do not make it overconfident), at
+        least heading_sigma_min."""
+        kc = self.kick_cfg
+        seen = self.kick_offsets.get(team)
+        if not seen or len(seen) < kc.learn_min_kicks:
+            return kc.heading_prior_sigma
+        r = np.array(seen)
+        r = r[np.abs(r) <= kc.heading_outlier]  # (a deflection, a misread kicker)
+        n = len(r)
+        if n < kc.learn_min_kicks:
+            return kc.heading_prior_sigma
+        # chi^2 with n dof, lower 5 % point (Wilson-Hilferty)
+        k = 2.0 / (9.0 * n)
+        chi2_lo = n * max(1.0 - k - 1.645 * math.sqrt(k), 0.05) ** 3
+        upper = math.sqrt(float(r @ r) / chi2_lo)
+        return min(max(upper, kc.heading_sigma_min), kc.heading_prior_sigma)
+
+    def chip_angle(self, team: int) -> tuple[float, float]:
+        """(elevation, 1-sigma) expected of the next chip by `team` (rad): the configured prior
+        refined by the elevations measured from that team's chips (a Gaussian on the team's
+        elevation; each chip scatters about it by chip_angle_spread). Measurements far from
+        the others (a misfit, a deflection) count for nothing."""
+        kc = self.kick_cfg
+        spread2 = kc.chip_angle_spread**2
+        seen = self.chip_angles.get(team)
+        mean, var = kc.chip_angle_prior, kc.chip_angle_prior_sigma**2
+        if seen:
+            ys = np.array([y for y, _ in seen])
+            vs = np.array([sd * sd for _, sd in seen]) + spread2
+            keep = np.ones(len(ys), bool)
+            for _ in range(2):  # the weighted mean, then again without the outliers
+                w = keep / vs
+                m = (mean / var + float(w @ ys)) / (1.0 / var + float(w.sum()))
+                keep = np.abs(ys - m) <= 3.5 * np.sqrt(vs)
+                if len(ys) < 3:
+                    break
+            w = keep / vs
+            var_post = 1.0 / (1.0 / var + float(w.sum()))
+            mean = var_post * (mean / var + float(w @ ys))
+            var = var_post
+        return mean, math.sqrt(var + spread2)
+
+    def _learn_chip(self, an: KickAnalyzer, counters: Counter[str]) -> None:
+        """A chip seen through most of its flight tells its team's chip elevation and how
+        straight its kicks leave."""
+        kc = self.kick_cfg
+        robot = an.event.robot
+        if robot is None:
+            return
+        got = an.measured_chip()
+        if got is None:
+            return
+        angle, angle_sd, off, off_sd = got
+        if angle_sd <= kc.learn_max_sigma:
+            seen = self.chip_angles.setdefault(robot[0], deque(maxlen=kc.learn_samples))
+            seen.append((angle, angle_sd))
+            counters["chip_angles_learned"] += 1
+        self._learn_offset(robot[0], off, off_sd)
+
+    def _learn_offset(self, team: int, off: float, sd: float) -> None:
+        kc = self.kick_cfg
+        if sd <= kc.heading_sigma_min:
+            seen = self.kick_offsets.setdefault(team, deque(maxlen=kc.learn_kicks))
+            seen.append(off)
 
     def _frame_period(self) -> float:
         ft = self.frame_times
@@ -779,7 +904,15 @@ class BallTracker:
         if an is not None:
             if an.active:
                 an.refit(t)
-                if self.last_kick is not None and an.event is not self.last_kick:
+                if an.tentative:
+                    if an.status == "chip":
+                        # the slow departure was a chip: a kick, recognised now
+                        an.tentative = False
+                        an.event = replace(an.event, t_detected=an.event.t_chip_detected or t)
+                        self._report_kick(an.event, counters)
+                    elif not an.active:
+                        an.status = "dropped"  # a push, not a kick
+                elif self.last_kick is not None and an.event is not self.last_kick:
                     self._replace_kick(an.event)
             if an.status == "chip" and an.trajectory is not None:
                 downs = an.trajectory.touchdowns()
@@ -788,17 +921,35 @@ class BallTracker:
             elif an.status == "aborted":
                 counters["chip_flight_aborted"] += 1
                 self.analyzer = None
-            elif an.status == "flat":
+            elif an.status in ("flat", "dropped"):
+                if an.status == "flat" and an.event.robot is not None:
+                    got = an.measured_flat()
+                    if got is not None:
+                        self._learn_offset(an.event.robot[0], *got)
                 self.analyzer = None
         # candidates
         keep = []
+        p = self.primary
+        # A confirmed candidate where the primary ball is, moving as it does, is the same ball
+        # (two cameras each started a track of a placed ball): it would starve the primary of
+        # that camera's frames. Not while a kick is analysed or a chip hops (each camera sees
+        # a ball in the air elsewhere; those tracks are kept apart on purpose).
+        merge = (
+            p is not None
+            and (self.analyzer is None or not self.analyzer.active)
+            and t >= self.hops_until
+            and self.attach is None
+        )
         for tr in self.tracks:
-            if tr is self.primary:
+            if tr is p:
                 keep.append(tr)
                 continue
             if t - tr.last_seen > cfg.candidate_drop_after:
                 continue
             if tr.hits < cfg.confirm_hits and t - tr.first_seen > 0.3:
+                continue
+            if merge and tr.hits >= cfg.confirm_hits and self._same_ball(tr, p, t, field):
+                counters["ball_duplicate"] += 1
                 continue
             keep.append(tr)
         self.tracks = keep
@@ -845,6 +996,15 @@ class BallTracker:
             ):
                 self.last_kick = None
 
+    def _same_ball(self, a: BallTrack, b: BallTrack, t: float, field: FieldGeometry) -> bool:
+        """Two tracks, both seen just now, at one place with one velocity."""
+        if min(a.last_seen, b.last_seen) < t - self.cfg.visible_timeout:
+            return False
+        ax, ay, avx, avy = a.predicted(t, field.ball_model)
+        bx, by, bvx, bvy = b.predicted(t, field.ball_model)
+        near = max(self.cfg.gate_min, 3.0 * math.sqrt(a.pp + b.pp + 2.0 * self._r2))
+        return math.hypot(ax - bx, ay - by) <= near and math.hypot(avx - bvx, avy - bvy) <= 0.3
+
     def _replace_kick(self, event: KickEvent) -> None:
         self.last_kick = event
         if self.kicks:
@@ -871,6 +1031,7 @@ class BallTracker:
         self._hop_traj = traj
         self.analyzer = None
         counters["chips_landed"] += 1
+        self._learn_chip(an, counters)
 
     def _flying(self) -> bool:
         an = self.analyzer

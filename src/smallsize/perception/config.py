@@ -203,13 +203,40 @@ class KickConfig:
     # flat ball does not fit it).
     chip_chi2_gain: float = 16.0
     chip_chi2_gain_ordered: float = 0.0
+    # ...and less once the kicker's team showed its chip elevation and how straight it kicks
+    # (priors within learned_gain_sigmas, rad, elevation and direction): a flat ball fits such
+    # a held chip no better than an unheld one.
+    chip_chi2_gain_learned: float = 8.0
+    learned_gain_sigmas: tuple[float, float] = (0.06, 0.05)
     # Priors of the chip fit, for the ill-posed cases (one camera nearly above the ball): chip
     # kickers launch at a fixed elevation of about 45 degrees (SSL robots: 40-60), and along
     # the kicker's heading. Weak: well-observed chips are not pulled.
     chip_angle_prior: float = 0.785  # rad
     chip_angle_prior_sigma: float = 0.26  # rad
-    # The kick adds to the kicker's own velocity along its heading (rad, sigma).
+    # A team's chip kickers share one elevation (the chip plate's), so the elevations measured
+    # from its chips seen through most of their flight refine this prior for that team: its
+    # chips scatter about the team's mean by chip_angle_spread (rad; robots and kicks differ
+    # by a degree or two). A chip teaches only when its flight fits free flight (chi^2 per
+    # degree of freedom) and its own elevation is known to learn_max_sigma (rad); the last
+    # learn_samples chips count.
+    chip_angle_spread: float = 0.035
+    learn_max_chi2: float = 4.0
+    learn_max_sigma: float = 0.05
+    learn_samples: int = 20
+    # A ball that leaves a kicker's front face slower than min_speed and without our order
+    # (a chip straight at a far camera creeps in its image) is watched as a kick that counts
+    # only once it proves to be a chip.
+    slow_chip_watch: bool = True
+    # The kick adds to the kicker's own velocity along its heading (rad, sigma), until a few
+    # kicks of that team (learn_min_kicks; flat ones too) show how straight its kickers shoot:
+    # then the upper bound of their scatter, at least heading_sigma_min (real kickers stray by
+    # a degree or more; a kick measured less precisely than that does not teach). A kick more
+    # than heading_outlier off was deflected or misattributed; the last learn_kicks count.
     heading_prior_sigma: float = 0.15  # rad
+    heading_sigma_min: float = 0.02  # rad
+    heading_outlier: float = 0.3  # rad
+    learn_min_kicks: int = 3
+    learn_kicks: int = 30
     # Our own chips: the order we sent (speed and elevation) is a prior too. Kickers miss the
     # ordered speed by some 10 %; the elevation is the chip plate's, a few degrees.
     order_speed_sigma: float = 0.1  # fraction of the ordered speed

@@ -10,8 +10,10 @@ For a ballistic flight from the kick, p(tau) = p0 + v tau - g/2 tau^2 e_z with p
 is *linear* in the unknowns (x0, y0, vx, vy, vz) for a given kick time, so the 3D parabola is a
 small weighted least-squares fit per candidate kick time (a few candidates between the last
 frame before the kick and the first after). A flat kick is fitted with the two-phase model.
-The chip wins when its fit is much better and its vertical speed is real. Sources that report
-the ball's height (`z`) give direct rows for the same fit.
+The chip wins when its fit is much better than the flat one's (both over the same candidate
+kick times) and its vertical speed is real. Sources that report the ball's height (`z`) give
+direct rows for the same fit. Soft priors (`ChipPrior`: the kicker's heading, its chip
+elevation, our ordered speed) hold the fit where one camera cannot tell speed from elevation.
 """
 
 from __future__ import annotations
@@ -341,6 +343,14 @@ def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.linalg.lstsq(a, b, rcond=None)[0]
 
 
+def _heading_offset(wx: float, wy: float, heading: np.ndarray | None) -> float | None:
+    """Angle (rad) from the kicker's heading to the kick's own direction (wx, wy)."""
+    if heading is None:
+        return None
+    hx, hy = float(heading[0]), float(heading[1])
+    return math.atan2(hx * wy - hy * wx, hx * wx + hy * wy)
+
+
 def project(cam: np.ndarray, p: np.ndarray, radius: float) -> np.ndarray:
     """Where camera `cam` reports a ball centred at p (3D): its ray meets z = radius."""
     h = cam[2] - p[2]
@@ -373,9 +383,13 @@ class KickAnalyzer:
         radius: float,
         prior: ChipPrior | None = None,
         frame_period: float = 1.0 / 60.0,
+        tentative: bool = False,
     ) -> None:
         self.event = event
         self.prior = prior  # what the kicker tells of the chip before its flight is seen
+        # a ball that left a kicker too slowly to call it a kick (a chip straight at a far
+        # camera creeps in its image): a kick only once it proves to be a chip
+        self.tentative = tentative
         self.frame_period = frame_period
         self.cfg = cfg
         self.sigma = sigma
@@ -486,10 +500,22 @@ class KickAnalyzer:
                 tt - self.event.t, g, self.origin, prior_sigma, self.sigma, self.model
             )
             enough = n_frames >= self.cfg.chip_min_frames and span >= self.cfg.chip_min_time
-            # our own chip order makes a chip likely from the start: less evidence needed
-            ordered = self.prior is not None and self.prior.speed is not None
-            gain = self.cfg.chip_chi2_gain_ordered if ordered else self.cfg.chip_chi2_gain
+            # our own chip order makes a chip likely from the start: less evidence needed; so
+            # does what the kicker's team showed of its chips
+            pr = self.prior
+            gain = self.cfg.chip_chi2_gain
+            if pr is not None and pr.speed is not None:
+                gain = self.cfg.chip_chi2_gain_ordered
+            elif pr is not None and pr.heading is not None:
+                s_angle, s_heading = self.cfg.learned_gain_sigmas
+                if pr.angle_sigma <= s_angle and pr.heading_sigma <= s_heading:
+                    gain = self.cfg.chip_chi2_gain_learned
             is_chip = enough and params[4] >= self.cfg.chip_min_vz and chi_flat - chi_chip >= gain
+            if is_chip:
+                # before calling it: the flat kick at its own best kick time (costlier, so
+                # only when the chip would win)
+                chi_flat = min(chi_flat, self._flat_chi2(tt, g, prior_sigma))
+                is_chip = chi_flat - chi_chip >= gain
             if is_chip:
                 self.status = "chip"
                 self.event = replace(self.event, chip=True, t_chip_detected=float(tt.max()))
@@ -511,6 +537,78 @@ class KickAnalyzer:
                 trajectory=self.trajectory,
                 touchdown_sigma=td_sigma,
             )
+
+    def measured_chip(self, min_cover: float = 0.6) -> tuple[float, float, float, float] | None:
+        """The chip's elevation above the kicker's own motion and its direction off the
+        kicker's heading, from the measurements alone (no elevation or heading prior):
+        (elevation, its 1-sigma, direction offset, its 1-sigma), rad. None unless the flight
+        was seen for most of its time and fits a free flight (not deflected, not caught)."""
+        if self.status != "chip" or self.chip_params is None or len(self._frames) < 8:
+            return None
+        t0 = self.chip_t0
+        tt = np.array(self._t)
+        after = tt > t0 + 1e-4
+        if after.sum() < 8:
+            return None
+        flight = 2.0 * max(float(self.chip_params[4]), 0.0) / GRAVITY
+        if flight <= 0.0 or float(tt.max()) - t0 < min_cover * flight:
+            return None
+        prior = self.prior or ChipPrior()
+        free = replace(
+            prior, heading_sigma=math.inf, angle_sigma=math.inf, speed=None, speed_sigma=math.inf
+        )
+        origin = self.origin + self.origin_vel * (t0 - self.t_before)
+        fit = _refine_chip(
+            self.chip_params,
+            tt[after] - t0,
+            np.array(self._g)[after],
+            np.array(self._cam)[after],
+            np.array(self._mz)[after],
+            origin,
+            0.02,
+            self.sigma,
+            self.radius,
+            free,
+        )
+        dof = max(2 * int(after.sum()) - 5, 1)
+        if fit.chi2 / dof > self.cfg.learn_max_chi2:
+            return None
+        bx, by = prior.base
+        wx, wy, vz = fit.params[2] - bx, fit.params[3] - by, fit.params[4]
+        w = math.hypot(wx, wy)
+        if w < 0.1 or vz <= 0.0:
+            return None
+        n2 = w * w + vz * vz
+        j_el = np.array([0.0, 0.0, -vz * wx / (w * n2), -vz * wy / (w * n2), w / n2])
+        j_dir = np.array([0.0, 0.0, -wy / (w * w), wx / (w * w), 0.0])
+        var_el = float(j_el @ fit.cov @ j_el)
+        var_dir = float(j_dir @ fit.cov @ j_dir)
+        if not (math.isfinite(var_el) and math.isfinite(var_dir)) or min(var_el, var_dir) < 0:
+            return None
+        off = _heading_offset(wx, wy, prior.heading)
+        if off is None:
+            return None
+        return math.atan2(vz, w), math.sqrt(var_el), off, math.sqrt(var_dir)
+
+    def measured_flat(self) -> tuple[float, float] | None:
+        """A flat kick's direction off the kicker's heading from its first frames: (rad,
+        1-sigma rad); None for a slow or briefly seen one."""
+        prior = self.prior
+        if self.status != "flat" or prior is None or prior.heading is None:
+            return None
+        tt = np.array(self._t)
+        early = tt - self.event.t <= self.cfg.flat_fit_time
+        span = float(tt[early].max() - self.event.t) if early.any() else 0.0
+        bx, by = prior.base
+        wx, wy = float(self.flat_v[0]) - bx, float(self.flat_v[1]) - by
+        w = math.hypot(wx, wy)
+        if int(early.sum()) < 4 or span < 0.05 or w < 1.0:
+            return None
+        off = _heading_offset(wx, wy, prior.heading)
+        if off is None:
+            return None
+        # a straight line's slope over the span: sigma sqrt(12 / n) / span, across |w|
+        return off, self.sigma * math.sqrt(12.0 / int(early.sum())) / (span * w)
 
     def _fit_flat(self, tt: np.ndarray, g: np.ndarray, prior_sigma: float) -> None:
         """The kick velocity from the first frames (the model may not hold for long: spin,
@@ -535,17 +633,40 @@ class KickAnalyzer:
             )
             self.event = replace(self.event, pos=self.flat_p0.copy(), vel=vel, trajectory=traj)
 
-    def _fit_chip(self, tt, g, cam, mz, prior_sigma):
-        """The best chip fit over candidate kick times, with the touchdown's uncertainty:
-        (fit, kick time, touchdown sigma in m)."""
-        # Between the last frame of the ball on its old path and the first off it; one frame
-        # earlier too, as that last frame may already hold the kicked ball, its image hardly
-        # moved yet (a chip toward the camera).
+    def _kick_times(self, tt: np.ndarray) -> np.ndarray:
+        """Candidate kick times: between the last frame of the ball on its old path and the
+        first off it; one frame earlier too, as that last frame may already hold the kicked
+        ball, its image hardly moved yet (a chip toward the camera)."""
         lo = self.t_before - self.frame_period
         hi = min(self.t_after, float(tt.min()))
         if hi <= lo:
             lo = hi - self.frame_period
-        times = np.linspace(lo, hi, 7)
+        return np.linspace(lo, hi, 7)
+
+    def _old_path_chi2(self, tt: np.ndarray, g: np.ndarray) -> float:
+        """A kick time after these frames says they still saw the ball on its old path."""
+        old = self.origin + np.outer(tt - self.t_before, self.origin_vel)
+        return float(np.sum((g - old) ** 2)) / self.sigma**2
+
+    def _flat_chi2(self, tt: np.ndarray, g: np.ndarray, prior_sigma: float) -> float:
+        """chi^2 of the best flat kick over the same kick times as the chip's (a flat kick
+        whose moment is unsure must not lose to a chip that may pick its own)."""
+        best = math.inf
+        for t0 in self._kick_times(tt):
+            after = tt > t0 + 1e-4
+            if after.sum() < 1:
+                continue
+            origin = self.origin + self.origin_vel * (t0 - self.t_before)
+            _, chi = fit_flat(tt[after] - t0, g[after], origin, prior_sigma, self.sigma, self.model)
+            if not after.all():
+                chi += self._old_path_chi2(tt[~after], g[~after])
+            best = min(best, chi)
+        return best
+
+    def _fit_chip(self, tt, g, cam, mz, prior_sigma):
+        """The best chip fit over candidate kick times, with the touchdown's uncertainty:
+        (fit, kick time, touchdown sigma in m)."""
+        times = self._kick_times(tt)
         warm = self.chip_params if self.status == "chip" else None
         if warm is not None:
             # in flight: around the kick time found before, from the flight found before
@@ -571,9 +692,7 @@ class KickAnalyzer:
             )
             fit = fit_chip(*args) if warm is None else _refine_chip(warm, *args, steps=3)
             if not after.all():
-                # this kick time says those frames still saw the ball on its old path
-                old = self.origin + np.outer(tt[~after] - self.t_before, self.origin_vel)
-                extra = float(np.sum((g[~after] - old) ** 2)) / self.sigma**2
+                extra = self._old_path_chi2(tt[~after], g[~after])
                 fit = replace(fit, chi2=fit.chi2 + extra, cost=fit.cost + extra)
             fits.append((fit, float(t0)))
         if not fits:

@@ -43,8 +43,8 @@ def test_make_intent_never_passes_nan_or_illegal_kicks_on():
     assert it.pos == (2.0, 3.0)
     assert it.heading is None
     assert it.kick_speed == 6.5
-    chip = make_intent((0, 0), 0.0, kick_speed=5.0, kick_angle_deg=45.0)
-    assert chip.kick_speed == 3.0 and chip.kick_angle_deg == 45.0
+    chip = make_intent((0, 0), 0.0, kick_speed=9.0, kick_angle_deg=45.0)
+    assert chip.kick_speed == 6.5 and chip.kick_angle_deg == 45.0  # the rule; the kicker its own
     none = make_intent((0, 0), kick_speed=math.nan, dribbler_rpm=math.inf, max_speed=-1)
     assert none.kick_speed == 0.0 and none.dribbler_rpm == 0.0 and none.max_speed is None
 

@@ -104,8 +104,10 @@ class TacticRunner:
         out = runner.step()              # one frame: world -> tactics -> navigation -> sim
         runner.intents[1], runner.tactics[1].status
 
-    The world is the simulator's exact state (no perception); the game state is whatever
-    `game` returns for the frame (default: running play, no referee).
+    The world is the simulator's exact state (no perception), or, with `perception` (a
+    `perception.Perception` for our colour), what that tracker makes of the simulator's vision
+    packets, as a team sees it; the game state is whatever `game` returns for the frame
+    (default: running play, no referee).
     """
 
     def __init__(
@@ -118,6 +120,7 @@ class TacticRunner:
         we_defend_positive_x: bool = False,
         other_commands=None,
         seed: int = 0,
+        perception=None,
     ):
         import numpy as np
 
@@ -132,6 +135,8 @@ class TacticRunner:
         self.intents: dict = {}
         self.frame = 0
         self.world = None
+        self.perception = perception
+        self._packets: list = []  # vision packets of the last simulator step
 
     def _game_state(self):
         from smallsize.world.game_state import GameState, Phase
@@ -145,9 +150,13 @@ class TacticRunner:
         from smallsize.tactics.actuation import actuate, nav_target
         from smallsize.tactics.base import TacticContext
 
-        world = world_from_truth(
-            self.sim.truth(), self.sim.field, self.our_color, self.we_defend_positive_x
-        )
+        if self.perception is None:
+            world = world_from_truth(
+                self.sim.truth(), self.sim.field, self.our_color, self.we_defend_positive_x
+            )
+        else:
+            self.perception.process_many(self._packets)
+            world = self.perception.world()
         self.world = world
         game = self._game_state()
         ctx = TacticContext(
@@ -167,4 +176,8 @@ class TacticRunner:
         commands = dict(self.other_commands(self.frame))
         commands[self.our_color] = list(commands.get(self.our_color, [])) + cmds
         self.frame += 1
-        return self.sim.step(commands)
+        out = self.sim.step(commands)
+        if self.perception is not None:
+            self.perception.record_commands(cmds)
+            self._packets = out.vision
+        return out

@@ -24,7 +24,10 @@ from smallsize.tactics.base import Intent
 __all__ = ["IllegalTransition", "Skill", "make_intent"]
 
 MAX_KICK = 6.5  # m/s, the rules' ball speed limit (3D); the kicker is never asked for more
-MAX_CHIP = 3.0  # m/s, the simulated chip kicker's strongest chip (RobotSpec.max_chip_speed)
+# m/s, the default robot's strongest chip (RobotSpec.max_chip_speed): the chip planners' default
+# (skills/chip.ChipParams.max_speed). Intents cap chips at the rules' MAX_KICK only; a robot with
+# a weaker chip kicker caps the command itself, as the simulated one does.
+MAX_CHIP = 3.0
 
 
 class IllegalTransition(RuntimeError):
@@ -104,8 +107,7 @@ def make_intent(
             p = np.zeros(2)
     h = None if heading is None or not math.isfinite(float(heading)) else float(heading)
     angle = min(max(_finite_or(kick_angle_deg, 0.0), 0.0), 80.0)
-    cap = MAX_CHIP if angle > 0.0 else MAX_KICK
-    kick = min(max(_finite_or(kick_speed, 0.0), 0.0), cap)
+    kick = min(max(_finite_or(kick_speed, 0.0), 0.0), MAX_KICK)
     if max_speed is not None:
         max_speed = _finite_or(max_speed, 0.0)
         max_speed = None if max_speed <= 0.0 else max_speed

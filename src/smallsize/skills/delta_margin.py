@@ -15,6 +15,9 @@ decision is
 
 with beta = 0.9. So the robot aims at the centre, waits while the opening widens or its aim
 improves, and shoots as soon as its chance starts to drop.
+
+For comparison (bench/passing.py) the same shooter can apply the plain rule the paper argues
+against, "kick once aimed within x of the centre" (`DeltaMarginParams(rule="fixed")`).
 """
 
 from __future__ import annotations
@@ -31,6 +34,14 @@ class DeltaMarginParams:
     beta: float = 0.9
     # Smallest range (rad) worth a shot at all: below it the goal counts as closed.
     min_range: float = 0.02
+    # "delta": the delta-margin rule; "fixed": kick once the heading is within `fixed_tol`
+    # (rad) of the range's centre, however the range moves (the baseline it is compared with).
+    rule: str = "delta"
+    fixed_tol: float = math.radians(2.0)
+
+    def __post_init__(self) -> None:
+        if self.rule not in ("delta", "fixed"):
+            raise ValueError(f"DeltaMarginParams.rule: 'delta' or 'fixed', not {self.rule!r}")
 
 
 def margin(alpha: float, g0: float, g1: float) -> float:
@@ -58,6 +69,11 @@ class DeltaMarginShooter:
             return False
         m = margin(alpha, g0, g1)
         previous, self.last_margin = self.last_margin, m
+        if p.rule == "fixed":
+            off = abs(float(normalize_angle(alpha - 0.5 * (g0 + g1))))
+            aimed = off <= p.fixed_tol
+            self.last_reason = "aimed within the fixed tolerance" if aimed else "aiming"
+            return aimed
         if m < 0:
             self.last_reason = "outside the range"
             return False

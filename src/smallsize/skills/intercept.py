@@ -72,9 +72,10 @@ class InterceptParams:
     chase_speed: float = 1.5
     near_ball: float = 0.6  # m, "near" for SECURE
     control_rel_speed: float = 0.6  # m/s, ball-robot relative speed that counts as controlled
-    # Cushion: this close (m) and faster than cushion_min (m/s), the robot gives way.
+    # Cushion: this close (m) and faster than cushion_min (m/s), the robot gives way (a
+    # 1.1 m/s pass met standing still bounced off the face at 0.75 m/s in the simulator).
     cushion_distance: float = 0.3
-    cushion_min: float = 1.3
+    cushion_min: float = 0.8
     cushion_fraction: float = 0.35  # of the ball's speed
     dribbler_rpm: float = 3000.0
 

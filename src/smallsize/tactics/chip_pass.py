@@ -16,7 +16,6 @@ from dataclasses import replace
 
 import numpy as np
 
-from smallsize.skills.base import MAX_CHIP
 from smallsize.skills.chip import ChipParams, blockers_along, plan_chip, plan_header_chip
 from smallsize.skills.kick_ball import KickRequest
 from smallsize.skills.play_ball import role_option, speed_option
@@ -69,11 +68,11 @@ class ChipPass(PassBall):
             self._plan_key = key
         self.chip_plan = plan
         if plan is None:
-            speed, angle = MAX_CHIP, 45.0  # out of reach: as far as a chip goes
+            speed, angle = self.chip.max_speed, 45.0  # out of reach: as far as a chip goes
         else:
             speed, angle = plan.speed, plan.angle_deg
         if self.speed is not None:
-            speed = min(self.speed, MAX_CHIP)
+            speed = min(self.speed, self.chip.max_speed)
         self.plan_speed = speed
         return KickRequest(centre - half, centre + half, speed, angle, "delta", may_kick)
 

@@ -76,7 +76,11 @@ class OneTouchTacticParams:
     reevaluate: float = 0.25  # s between new choices of the waiting point (with a region)
     redirect: RedirectParams = field(default_factory=RedirectParams)
     passing: PassingParams = field(default_factory=PassingParams)
-    kick: KickParams = field(default_factory=KickParams)
+    kick: KickParams = field(default_factory=KickParams)  # the turn-and-shoot's kick
+    # Where a redirect aims (goal_target): a redirected ball goes 1-5 deg off the model's
+    # direction (calibration, held-out: 5-20 cm at 2-3 m), so the aim keeps 8 cm inside the
+    # posts (a shot's 3 cm sent redirects just past the post).
+    aim: KickParams = field(default_factory=lambda: KickParams(post_margin=0.08))
 
 
 class OneTouch(Tactic):
@@ -120,7 +124,7 @@ class OneTouch(Tactic):
 
     def shot_point(self, ctx: TacticContext, robot: RobotState, point) -> np.ndarray:
         return goal_target(
-            ctx.world, point, exclude_id=robot.robot_id, params=self.params.kick
+            ctx.world, point, exclude_id=robot.robot_id, params=self.params.aim
         ).point
 
     def wait_spot(self, ctx: TacticContext, robot: RobotState, ball) -> np.ndarray:
@@ -152,7 +156,7 @@ class OneTouch(Tactic):
         v0 = incoming * self.params.passing.one_touch_arrival
         try:
             if self.header:
-                sol = solve_heading(v0, g, 0.0, self.params.redirect.header_model)
+                sol = solve_heading(v0, g, 0.0, self.redirect.params.header_model)
             else:
                 sol = solve_heading(
                     v0, g, self.params.redirect.shot_speed, self.redirect.params.model
@@ -217,6 +221,13 @@ class OneTouch(Tactic):
         model = calibrated(ctx.shared, self.params.redirect.model)
         if not self.header and model != self.redirect.params.model:
             self.redirect.params = replace(self.redirect.params, model=model)
+        if self.header:
+            # A header does not kick: the face alone turns the ball. The paper aims it by pure
+            # reflection; where the team has calibrated how its face reflects the ball (the
+            # simulator's keeps about 0.3 of the normal part, not all), that model is used.
+            hm = calibrated(ctx.shared, self.params.redirect.header_model)
+            if hm != self.redirect.params.header_model:
+                self.redirect.params = replace(self.redirect.params, header_model=hm)
         ball = self.ball.update(ctx.world)
         traj = self.ball.trajectory(ctx.world)
         self._decide(ctx, robot, ball)

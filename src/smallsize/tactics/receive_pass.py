@@ -64,8 +64,11 @@ class ReceiveParams:
     reevaluate: float = 0.25  # s between new choices of the waiting point
     control_frames: int = 3  # frames in control before Succeeded
     late: float = 2.5  # s past the announced arrival: the pass is lost
-    # An opponent this close to the ball (m), and closer than us, has taken it.
+    # An opponent this close to the ball (m), and closer than us, has taken it ...
     opponent_has_it: float = 0.13
+    # ... unless the ball still moves faster than this (m/s): a pass flying past or over an
+    # opponent (a chip is seen as airborne only a few frames after the kick) is not theirs.
+    opponent_has_it_speed: float = 1.0
     default_region: tuple[float, float, float, float] = (0.05, -0.8, 0.75, 0.8)  # F fractions
     passing: PassingParams = field(default_factory=PassingParams)
     intercept: InterceptParams = field(default_factory=InterceptParams)
@@ -149,7 +152,8 @@ class ReceivePass(Tactic):
             return "missed the ball"
         opp, d_opp = nearest_robot(ctx.world.theirs, ball.pos)
         d_us = float(np.hypot(*(ball.pos - robot.pos)))
-        if opp is not None and d_opp < p.opponent_has_it and d_opp < d_us and not ball.airborne:
+        held = ball.speed < p.opponent_has_it_speed and not ball.airborne
+        if opp is not None and d_opp < p.opponent_has_it and d_opp < d_us and held:
             return "an opponent has the ball"
         plan = self.link.plan(ctx, robot.robot_id)
         if plan is not None and ctx.t > plan.eta + p.late:

@@ -301,8 +301,10 @@ def test_our_kickoff_is_kicked_after_normal_start_without_a_double_touch(seed):
 def test_their_kickoff_keeps_us_in_our_half_out_of_the_circle():
     frames = their_kickoff()
     prep, start, window = kickoff_window(frames, Cmd.PREPARE_KICKOFF_YELLOW)
-    # Their kick-off also waits for their kicker (it sees the state 3 frames late).
-    assert start - prep <= 3.0 + 0.5, f"NORMAL_START only {start - prep:.2f} s after PREPARE"
+    # Their kick-off also waits for their robots: the scripted team sees the state 3 frames
+    # late, and its kicker sometimes needs another second to leave the edge of the circle (the
+    # referee waits for every robot of both teams in its own half).
+    assert start - prep <= 3.0 + 1.5, f"NORMAL_START only {start - prep:.2f} s after PREPARE"
     always(
         window,
         lambda f: not in_centre_circle(f).any(),
@@ -381,7 +383,9 @@ def penalty_window(frames):
 def test_our_penalty_prepare_only_the_kicker_near_the_ball_others_behind():
     frames = penalty(BLUE)
     prep, start, window = penalty_window(frames)
-    mark = window[0].ball[:2]
+    # The referee puts the ball on the mark (a scripted defender may nudge it afterwards: the
+    # rule below follows the ball where it lies).
+    mark = next(f for f in frames if f.t >= prep).ball[:2]
     assert mark == pytest.approx(FIELD.penalty_mark(ours=False), abs=0.05)
 
     def kicker_row(f):
@@ -477,6 +481,7 @@ def test_timeout_our_robots_stop_where_they_are(command):
     before = [f for f in frames if f.t < window[0].t]
     if command == Cmd.TIMEOUT_BLUE:
         assert speeds(before[-1]).max() > 0.3, "nobody was moving: the test would prove nothing"
+
     # The rules allow anything in a timeout. Our team stops where it is (team_timeout.ply),
     # the keeper too: at rest within 1 s, no kicks, and never faster than in STOP (people walk
     # onto the field).

@@ -41,6 +41,19 @@ def _rolling_path(world: WorldState):
     return start, end
 
 
+def _penalty_ball(world: WorldState, ours: bool):
+    """Where the penalty line is measured from: the rules say 1 m behind the ball; a ball
+    nudged off the mark (by a defender) moves the line only the stricter way."""
+    mark = world.field.penalty_mark(ours=not ours)
+    ball = world.ball.pos[:2]
+    if not (math.isfinite(float(ball[0])) and math.isfinite(float(ball[1]))):
+        return None
+    if math.hypot(float(ball[0]) - mark[0], float(ball[1]) - mark[1]) > 1.0:
+        return None  # not the penalty's ball (a stale or wrong detection): the mark
+    x = min(float(ball[0]), float(mark[0])) if ours else max(float(ball[0]), float(mark[0]))
+    return (x, float(mark[1]))
+
+
 def _rules(game: GameState, world: WorldState, kicker: int | None) -> NavigationRules:
     phase, ours = game.phase, game.ours
     ball = world.ball.pos[:2]
@@ -52,7 +65,9 @@ def _rules(game: GameState, world: WorldState, kicker: int | None) -> Navigation
     if phase in (Phase.KICKOFF_PREPARE, Phase.KICKOFF):
         return NavigationRules.kickoff(bool(ours), kicker if ours else None)
     if phase in (Phase.PENALTY_PREPARE, Phase.PENALTY):
-        return NavigationRules.penalty(world.field, bool(ours), kicker if ours else None)
+        return NavigationRules.penalty(
+            world.field, bool(ours), kicker if ours else None, _penalty_ball(world, bool(ours))
+        )
     if phase is Phase.FREE_KICK:
         if ours:
             rules = NavigationRules.our_free_kick()

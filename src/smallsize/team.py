@@ -12,6 +12,7 @@ embedded simulator, against grSim, on a real field or on a log replay.
 
 from __future__ import annotations
 
+import gc
 import logging
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -62,6 +63,11 @@ class TeamConfig:
     weights: Path | None = None
     # The team configuration (calibrated one-touch model, ...); missing file: defaults.
     team_config: Path = Path(__file__).resolve().parents[2] / "config" / "team.toml"
+    # After the first frame (every lazy import and compiled kernel loaded), move everything
+    # alive to Python's permanent GC generation (gc.freeze, once per process): a full
+    # collection then walks only what was made since, not the ~160,000 objects of the modules,
+    # the playbook and the simulator, which took a 20-70 ms frame each time. No command changes.
+    freeze_gc: bool = True
 
 
 @dataclass(frozen=True)
@@ -70,6 +76,34 @@ class TeamOutput:
     world: WorldState
     game: GameState
     debug: dict[str, Any] = field(default_factory=dict)
+
+
+_GC_FROZEN = False
+_KERNELS_WARM = False
+
+
+def _warm_kernels_once() -> None:
+    """Load the evaluation's compiled kernels (numba, cache=True) before the first frame
+    needs them, as the navigator does for its own (`navigation.warmup`): loading one costs
+    10-40 ms, which would otherwise land in a frame in the middle of play."""
+    global _KERNELS_WARM
+    if _KERNELS_WARM:
+        return
+    _KERNELS_WARM = True
+    from smallsize.evaluation.free_angle import free_angle, free_angle_widths
+
+    obstacles = np.array([[1.0, 0.1], [2.0, -0.3]])
+    free_angle((0.0, 0.0), (4.5, -0.5), (4.5, 0.5), obstacles, 0.09, (-1.0, 0.0))
+    free_angle_widths(np.zeros((2, 2)), (4.5, -0.5), (4.5, 0.5), obstacles, 0.09, (-1.0, 0.0))
+
+
+def _freeze_gc_once() -> None:
+    """gc.freeze() once per process (see `TeamConfig.freeze_gc`)."""
+    global _GC_FROZEN
+    if not _GC_FROZEN:
+        _GC_FROZEN = True
+        gc.collect()
+        gc.freeze()
 
 
 class Team:
@@ -123,6 +157,7 @@ class Team:
             self.selector.load_weights(self.config.weights)
         self.assigner = RoleAssigner()
         self.navigator = Navigator(self.perception.field, rng=self._rng_nav)
+        _warm_kernels_once()
         self.passes = PassBoard()
         self.shared: dict[str, Any] = {"passes": self.passes}
         one_touch = load_one_touch_params(self.config.team_config, missing_ok=True)
@@ -250,6 +285,8 @@ class Team:
             "predicates": self.predicates.debug(),
             "assignment": assignment.debug,
         }
+        if self.frames == 1 and self.config.freeze_gc:
+            _freeze_gc_once()
         return TeamOutput(commands, world, game, debug)
 
     # ------------------------------------------------------------------------------------------
@@ -284,8 +321,11 @@ class Team:
             log.exception("navigation failed; all robots stop this frame")
             return [RobotCommand(t.robot_id) for t in targets], {"error": "navigation failed"}
         commands = actuate(out.commands, intents, game)
-        paths = {rid: np.round(p, 3).tolist() for rid, p in out.paths.items()}
-        return commands, {"paths": paths, **out.debug}
+        debug = dict(out.debug)  # with the paths (0.1 mm), for the viewer and the log
+        if "paths" not in debug:  # its early answers (no robot on the field) have none
+            debug = {"paths": {rid: np.round(p, 3).tolist() for rid, p in out.paths.items()}}
+            debug.update(out.debug)
+        return commands, debug
 
     def _credit(self, game: GameState, t: float) -> None:
         """Goals and restarts credit the responsible play (adaptive weights)."""

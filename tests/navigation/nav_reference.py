@@ -4,7 +4,8 @@
 `PlannerRef` is `errt.Planner` and `next_velocity_ref` (with `_phases` and `_sync_alpha`) is
 `motion.next_velocity`, `points_free_ref` and `nearest_free_ref` the ObstacleSet methods, as they
 were before their inner loops were compiled with numba
-(test_navigation_kernels.py compares).
+(test_navigation_kernels.py compares). `FrameRef` is the navigator's per-frame obstacle build
+(`navigator._Frame`) before it was made cheaper (test_navigation_frame.py compares).
 """
 
 from __future__ import annotations
@@ -20,7 +21,27 @@ from smallsize.navigation.errt import (
     WaypointCache,
     _chain_variants,
 )
+from smallsize.navigation.navigator import (
+    _BALL,
+    _CIRCLE,
+    _GOAL,
+    _KEEP_IN,
+    _KEEPOUT,
+    _N_KINDS,
+    _OWN_DA,
+    _OWN_HALF,
+    _PENALTY,
+    _PLACE,
+    _PLACE_BOX,
+    _ROBOT,
+    _THEIR_DA,
+    Navigator,
+    NavTarget,
+)
+from smallsize.navigation.obstacles import box_from_rect, stadium
+from smallsize.navigation.rules import NavigationRules
 from smallsize.navigation.safety import SafetyParams, SafetyResult, StaticObstacles
+from smallsize.world.state import WorldState
 
 
 def ray_cast_ref(obs: ObstacleSet, a, b, mask=None):
@@ -1093,3 +1114,141 @@ def nearest_free_ref(self, p, mask=None, clearance=_FREE_EPS):
     line = p + fr * (best - p)
     ok = free(line)
     return line[int(np.argmax(ok))].copy()
+
+
+class FrameRef:
+    """`navigator._Frame` as it was before its static columns were cached and its arrays built
+    with fewer NumPy calls: the same obstacle columns, kinds and masks."""
+
+    def __init__(
+        self,
+        nav: Navigator,
+        world: WorldState,
+        active: list[tuple[NavTarget, object]],
+        rules: NavigationRules,
+    ) -> None:
+        prm, r_self = nav.params, nav.limits.radius
+        f = world.field
+        # All robots, ours first: positions, velocities, radii (robots are all rule-sized).
+        robots = list(world.ours) + list(world.theirs)
+        n_ours = len(world.ours)
+        if robots:
+            rp = np.concatenate([r.pos for r in robots]).astype(np.float64).reshape(-1, 2)
+            rv = np.concatenate([r.vel for r in robots]).astype(np.float64).reshape(-1, 2)
+        else:
+            rp = rv = np.zeros((0, 2))
+        ok = np.isfinite(rp).all(axis=1)
+        rv[~np.isfinite(rv)] = 0.0
+        is_ours = np.arange(len(robots)) < n_ours
+        index_of = {robots[k].robot_id: k for k in range(n_ours)}
+        self_idx = np.array([index_of[tg.robot_id] for tg, _ in active], dtype=np.int64)
+        # The safety search predicts everyone it does not drive at constant velocity.
+        other = ok.copy()
+        other[self_idx] = False
+        self.others_pos = rp[other]
+        self.others_vel = rv[other]
+        self.others_radius = np.full(int(other.sum()), f.max_robot_radius)
+
+        # Each robot is a disc; a moving one is the stadium its disc sweeps within the
+        # look-ahead at constant velocity (the end discs plus the box between them).
+        base = f.max_robot_radius + r_self + prm.robot_margin
+        sweep_t = np.where(is_ours, prm.sweep_time_ours, prm.sweep_time_theirs)
+        speed = np.hypot(rv[:, 0], rv[:, 1])
+        moving = ok & (speed > prm.sweep_min_speed) & (sweep_t > 0.0)
+        idx_all = np.flatnonzero(ok)
+        idx_mov = np.flatnonzero(moving)
+        ends = rp[idx_mov] + rv[idx_mov] * sweep_t[idx_mov, None]
+        discs = [
+            np.column_stack([rp[idx_all], np.full(len(idx_all), base)]),
+            np.column_stack([ends, np.full(len(idx_mov), base)]),
+        ]
+        kinds = [np.full(len(idx_all) + len(idx_mov), _ROBOT)]
+        owners = [np.concatenate([idx_all, idx_mov])]
+        sweep_box = np.empty((len(idx_mov), 6))
+        if len(idx_mov):
+            u = rv[idx_mov] / speed[idx_mov, None]
+            sweep_box[:, 0:2] = 0.5 * (rp[idx_mov] + ends)
+            sweep_box[:, 2:4] = u
+            sweep_box[:, 4] = 0.5 * speed[idx_mov] * sweep_t[idx_mov]
+            sweep_box[:, 5] = base
+        ball = np.asarray(world.ball.pos[:2], dtype=np.float64)
+        ball_ok = bool(np.all(np.isfinite(ball)))
+
+        def add_discs(rows, kind):
+            rows = np.asarray(rows, dtype=np.float64).reshape(-1, 3)
+            discs.append(rows)
+            kinds.append(np.full(len(rows), kind))
+            owners.append(np.full(len(rows), -1))
+
+        if ball_ok and any(tg.avoid_ball for tg, _ in active):
+            add_discs([ball[0], ball[1], f.ball_radius + r_self + prm.ball_margin], _BALL)
+        if ball_ok and rules.ball_keepout is not None:
+            keep = rules.ball_keepout + r_self + prm.ball_keepout_margin
+            add_discs([ball[0], ball[1], keep], _KEEPOUT)
+        if rules.center_circle:
+            add_discs([0.0, 0.0, f.center_circle_radius + r_self + prm.zone_margin], _CIRCLE)
+        boxes = [sweep_box, nav._goals]
+        box_kinds = [np.full(len(idx_mov), _ROBOT), np.full(2, _GOAL)]
+        box_owner = np.concatenate([idx_mov, np.full(len(nav._goals), -1)])
+        da = nav._own_da
+        grow = r_self + prm.zone_margin
+        boxes.append(np.array([box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow)]))
+        box_kinds.append(np.array([_OWN_DA]))
+        da = nav._their_da
+        grow_t = grow + rules.their_defense_area_distance
+        if rules.their_defense_area_distance > 0.0:
+            # STOP's 0.2 m line is judged at once after its grace, with noisy vision: more room.
+            grow_t += prm.zone_margin
+        boxes.append(np.array([box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow_t)]))
+        box_kinds.append(np.array([_THEIR_DA]))
+        if rules.placement is not None:
+            pd, pb = stadium(
+                rules.placement[0],
+                rules.placement[1],
+                rules.placement_distance + r_self + prm.zone_margin,
+            )
+            add_discs(pd, _PLACE)
+            boxes.append(pb)
+            box_kinds.append(np.array([_PLACE_BOX]))
+        planes = [nav._keep_in]
+        plane_kinds = [np.full(4, _KEEP_IN)]
+        if rules.own_half:
+            planes.append(np.array([[1.0, 0.0, -(r_self + prm.zone_margin)]]))
+            plane_kinds.append(np.array([_OWN_HALF]))
+        if rules.penalty_line_x is not None:
+            side = rules.penalty_side  # -1: keep x <= line - r; +1: keep x >= line + r
+            edge = r_self + prm.zone_margin
+            planes.append(
+                np.array([[-side * 1.0, 0.0, -side * (rules.penalty_line_x + side * edge)]])
+            )
+            plane_kinds.append(np.array([_PENALTY]))
+        disc_arr = np.concatenate(discs)
+        box_arr = np.concatenate(boxes)
+        plane_arr = np.concatenate(planes)
+        kind = np.concatenate([*kinds, *box_kinds, *plane_kinds])
+        n_fixed_boxes = len(box_arr) - len(box_owner)
+        owner_all = np.concatenate(
+            [*owners, box_owner, np.full(n_fixed_boxes + len(plane_arr), -1)]
+        )
+        self.obstacles = ObstacleSet(disc_arr, box_arr, plane_arr, bounds=nav._bounds)
+        self.kind = kind
+
+        # Masks: which columns apply to which of the active robots. A table of which kinds
+        # apply to each robot, then every column by its kind, minus the robot's own disc(s).
+        allowed = np.ones((len(active), _N_KINDS), dtype=bool)
+        for i, (tg, _) in enumerate(active):
+            a = allowed[i]
+            a[_BALL] = tg.avoid_ball
+            if not rules.binds(tg.robot_id):
+                a[[_KEEPOUT, _CIRCLE, _PLACE, _PLACE_BOX, _OWN_HALF, _PENALTY]] = False
+            if tg.is_goalie or tg.allow_own_defense_area:
+                a[_OWN_DA] = False
+            if tg.allow_their_defense_area:
+                a[_THEIR_DA] = False
+            if tg.is_goalie:
+                a[_PENALTY] = False
+            if tg.allow_outside_field:
+                a[_KEEP_IN] = False
+        masks = allowed[:, kind]
+        masks &= owner_all[None, :] != self_idx[:, None]
+        self.masks = masks

@@ -68,8 +68,11 @@ class NavTarget:
     priority: int = 0  # higher goes first in the safety search (ties: list order)
 
     def __post_init__(self) -> None:
-        p = tuple(float(v) for v in np.asarray(self.pos, dtype=np.float64).reshape(-1))
-        if len(p) != 2 or not all(math.isfinite(v) for v in p):
+        p = self.pos
+        # Fast path: already two Python floats (an Intent's position); else through NumPy.
+        if not (type(p) is tuple and len(p) == 2 and type(p[0]) is float and type(p[1]) is float):
+            p = tuple(float(v) for v in np.asarray(p, dtype=np.float64).reshape(-1))
+        if len(p) != 2 or not (math.isfinite(p[0]) and math.isfinite(p[1])):
             raise ValueError(f"NavTarget {self.robot_id}: pos must be 2 finite numbers, got {p}")
         object.__setattr__(self, "pos", p)
         if self.heading is not None and not math.isfinite(self.heading):
@@ -195,6 +198,52 @@ class Navigator:
             walls.append((xs[0] - r, xs[1] + r, -gw - th - r, -gw + r))
         self._safety_static = StaticObstacles((-wx, wx, -wy, wy), np.array(walls))
         self._static_for = f
+        self._static_cols: dict = {}  # rules' flags -> `_frame_static`
+
+    def _frame_static(self, rules: NavigationRules):
+        """The obstacle columns of a frame that depend only on the field and the rules' flags:
+        (the goal and defense area boxes (4, 6), the keep-in half-planes (H, 3), their kinds),
+        built once per combination (the same floats as building them each frame)."""
+        key = (
+            rules.their_defense_area_distance,
+            rules.own_half,
+            rules.penalty_line_x,
+            rules.penalty_side,
+        )
+        hit = self._static_cols.get(key)
+        if hit is not None:
+            return hit
+        prm, r_self = self.params, self.limits.radius
+        da = self._own_da
+        grow = r_self + prm.zone_margin
+        own = box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow)
+        da = self._their_da
+        grow_t = grow + rules.their_defense_area_distance
+        if rules.their_defense_area_distance > 0.0:
+            # STOP's 0.2 m line is judged at once after its grace, with noisy vision: more room.
+            grow_t += prm.zone_margin
+        theirs = box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow_t)
+        boxes = np.concatenate([self._goals, np.array([own]), np.array([theirs])])
+        planes = [self._keep_in]
+        kinds = [_KEEP_IN] * 4
+        if rules.own_half:
+            planes.append(np.array([[1.0, 0.0, -(r_self + prm.zone_margin)]]))
+            kinds.append(_OWN_HALF)
+        if rules.penalty_line_x is not None:
+            side = rules.penalty_side  # -1: keep x <= line - r; +1: keep x >= line + r
+            edge = r_self + prm.zone_margin
+            planes.append(
+                np.array([[-side * 1.0, 0.0, -side * (rules.penalty_line_x + side * edge)]])
+            )
+            kinds.append(_PENALTY)
+        # Writeable like the per-frame arrays were (a read-only array is another type to the
+        # compiled kernels, which would load a second version of each); nobody writes them.
+        plane_arr = np.ascontiguousarray(np.concatenate(planes))
+        if len(self._static_cols) >= 64:
+            self._static_cols.clear()
+        hit = (boxes, plane_arr, kinds)
+        self._static_cols[key] = hit
+        return hit
 
     # ----- the frame ----------------------------------------------------------------------
 
@@ -215,8 +264,12 @@ class Navigator:
         world: WorldState,
         targets: Sequence[NavTarget],
         rules: NavigationRules | None = None,
+        debug: bool = True,
     ) -> NavOutput:
-        """Velocity commands for every target whose robot is on the field."""
+        """Velocity commands for every target whose robot is on the field.
+
+        debug=False leaves the paths and moved goals out of `NavOutput.debug` (a caller that
+        never reads them: the scripted opponents); the commands are the same."""
         t_start = time.perf_counter()
         rules = rules or NavigationRules()
         if world.field is not self._static_for and world.field != self._static_for:
@@ -383,9 +436,13 @@ class Navigator:
                     tg.robot_id, forward=c * vx + s * vy, left=-s * vx + c * vy, angular=omega[i]
                 )
             )
-        debug = {
-            "paths": [{"robot_id": rid, "points": p.round(4).tolist()} for rid, p in paths.items()],
-            "goals_moved": {rid: g.round(4).tolist() for rid, g in moved.items()},
+        info = {
+            "paths": (
+                [{"robot_id": rid, "points": p.round(4).tolist()} for rid, p in paths.items()]
+                if debug
+                else []
+            ),
+            "goals_moved": {rid: g.round(4).tolist() for rid, g in moved.items()} if debug else {},
             "planned": sorted(plans),
             "failed": sorted(rid for rid, p in plans.items() if not p.reached),
             "safety_changed": changed,
@@ -395,7 +452,7 @@ class Navigator:
             "ms": round((time.perf_counter() - t_start) * 1e3, 4),
         }
         goals_used = {tg.robot_id: goals[i].copy() for i, (tg, _) in enumerate(active)}
-        return NavOutput(tuple(cmds), paths, goals_used, debug)
+        return NavOutput(tuple(cmds), paths, goals_used, info)
 
 
 def _free_of(obs: ObstacleSet, p: np.ndarray) -> np.ndarray:
@@ -430,7 +487,14 @@ def _aim_point(path: np.ndarray, v_cap: float, a: float, corner_fraction: float)
 
 
 class _Frame:
-    """The team-wide obstacle set of one frame and each robot's mask over it."""
+    """The team-wide obstacle set of one frame and each robot's mask over it.
+
+    Columns, in order: discs (every robot, the end discs of the moving ones' sweeps, the ball,
+    the ball's keep-out, the centre circle, the placement stadium's ends), boxes (the sweeps'
+    middles, the goals, our and their defense area, the placement stadium's middle), keep-in
+    half-planes (the field, our half, the penalty line). The parts that depend only on the field
+    and the rules' flags are built once per Navigator (`Navigator._frame_static`).
+    """
 
     def __init__(
         self,
@@ -442,117 +506,117 @@ class _Frame:
         prm, r_self = nav.params, nav.limits.radius
         f = world.field
         # All robots, ours first: positions, velocities, radii (robots are all rule-sized).
-        robots = list(world.ours) + list(world.theirs)
-        n_ours = len(world.ours)
+        ours, theirs = world.ours, world.theirs
+        n_ours = len(ours)
+        robots = [*ours, *theirs]
+        n_rob = len(robots)
         if robots:
             rp = np.concatenate([r.pos for r in robots]).astype(np.float64).reshape(-1, 2)
             rv = np.concatenate([r.vel for r in robots]).astype(np.float64).reshape(-1, 2)
         else:
             rp = rv = np.zeros((0, 2))
-        ok = np.isfinite(rp).all(axis=1)
-        rv[~np.isfinite(rv)] = 0.0
-        is_ours = np.arange(len(robots)) < n_ours
-        index_of = {robots[k].robot_id: k for k in range(n_ours)}
-        self_idx = np.array([index_of[tg.robot_id] for tg, _ in active], dtype=np.int64)
+        fin = np.isfinite(rp)
+        ok = fin[:, 0] & fin[:, 1]
+        vfin = np.isfinite(rv)
+        if not vfin.all():
+            rv[~vfin] = 0.0
+        index_of = {ours[k].robot_id: k for k in range(n_ours)}
+        self_list = [index_of[tg.robot_id] for tg, _ in active]
+        self_idx = np.array(self_list, dtype=np.int64)
         # The safety search predicts everyone it does not drive at constant velocity.
         other = ok.copy()
         other[self_idx] = False
         self.others_pos = rp[other]
         self.others_vel = rv[other]
-        self.others_radius = np.full(int(other.sum()), f.max_robot_radius)
+        self.others_radius = np.full(int(np.count_nonzero(other)), f.max_robot_radius)
 
         # Each robot is a disc; a moving one is the stadium its disc sweeps within the
         # look-ahead at constant velocity (the end discs plus the box between them).
         base = f.max_robot_radius + r_self + prm.robot_margin
-        sweep_t = np.where(is_ours, prm.sweep_time_ours, prm.sweep_time_theirs)
+        st_ours, st_theirs = prm.sweep_time_ours, prm.sweep_time_theirs
+        sweep_t = np.empty(n_rob)
+        sweep_t[:n_ours] = st_ours
+        sweep_t[n_ours:] = st_theirs
         speed = np.hypot(rv[:, 0], rv[:, 1])
-        moving = ok & (speed > prm.sweep_min_speed) & (sweep_t > 0.0)
+        moving = ok & (speed > prm.sweep_min_speed)
+        if not st_ours > 0.0:
+            moving[:n_ours] = False
+        if not st_theirs > 0.0:
+            moving[n_ours:] = False
         idx_all = np.flatnonzero(ok)
         idx_mov = np.flatnonzero(moving)
-        ends = rp[idx_mov] + rv[idx_mov] * sweep_t[idx_mov, None]
-        discs = [
-            np.column_stack([rp[idx_all], np.full(len(idx_all), base)]),
-            np.column_stack([ends, np.full(len(idx_mov), base)]),
-        ]
-        kinds = [np.full(len(idx_all) + len(idx_mov), _ROBOT)]
-        owners = [np.concatenate([idx_all, idx_mov])]
-        sweep_box = np.empty((len(idx_mov), 6))
-        if len(idx_mov):
-            u = rv[idx_mov] / speed[idx_mov, None]
-            sweep_box[:, 0:2] = 0.5 * (rp[idx_mov] + ends)
-            sweep_box[:, 2:4] = u
-            sweep_box[:, 4] = 0.5 * speed[idx_mov] * sweep_t[idx_mov]
-            sweep_box[:, 5] = base
-        ball = np.asarray(world.ball.pos[:2], dtype=np.float64)
-        ball_ok = bool(np.all(np.isfinite(ball)))
-
-        def add_discs(rows, kind):
-            rows = np.asarray(rows, dtype=np.float64).reshape(-1, 3)
-            discs.append(rows)
-            kinds.append(np.full(len(rows), kind))
-            owners.append(np.full(len(rows), -1))
-
+        n_all, n_mov = len(idx_all), len(idx_mov)
+        ball = world.ball.pos
+        bx, by = float(ball[0]), float(ball[1])
+        ball_ok = math.isfinite(bx) and math.isfinite(by)
+        extra: list[tuple[float, float, float]] = []  # ball, keep-out and circle discs
+        extra_kinds: list[int] = []
         if ball_ok and any(tg.avoid_ball for tg, _ in active):
-            add_discs([ball[0], ball[1], f.ball_radius + r_self + prm.ball_margin], _BALL)
+            extra.append((bx, by, f.ball_radius + r_self + prm.ball_margin))
+            extra_kinds.append(_BALL)
         if ball_ok and rules.ball_keepout is not None:
-            keep = rules.ball_keepout + r_self + prm.ball_keepout_margin
-            add_discs([ball[0], ball[1], keep], _KEEPOUT)
+            extra.append((bx, by, rules.ball_keepout + r_self + prm.ball_keepout_margin))
+            extra_kinds.append(_KEEPOUT)
         if rules.center_circle:
-            add_discs([0.0, 0.0, f.center_circle_radius + r_self + prm.zone_margin], _CIRCLE)
-        boxes = [sweep_box, nav._goals]
-        box_kinds = [np.full(len(idx_mov), _ROBOT), np.full(2, _GOAL)]
-        box_owner = np.concatenate([idx_mov, np.full(len(nav._goals), -1)])
-        da = nav._own_da
-        grow = r_self + prm.zone_margin
-        boxes.append(np.array([box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow)]))
-        box_kinds.append(np.array([_OWN_DA]))
-        da = nav._their_da
-        grow_t = grow + rules.their_defense_area_distance
-        if rules.their_defense_area_distance > 0.0:
-            # STOP's 0.2 m line is judged at once after its grace, with noisy vision: more room.
-            grow_t += prm.zone_margin
-        boxes.append(np.array([box_from_rect(da.x_min, da.x_max, da.y_min, da.y_max, grow_t)]))
-        box_kinds.append(np.array([_THEIR_DA]))
+            extra.append((0.0, 0.0, f.center_circle_radius + r_self + prm.zone_margin))
+            extra_kinds.append(_CIRCLE)
+        place = None
         if rules.placement is not None:
-            pd, pb = stadium(
+            place = stadium(
                 rules.placement[0],
                 rules.placement[1],
                 rules.placement_distance + r_self + prm.zone_margin,
             )
-            add_discs(pd, _PLACE)
-            boxes.append(pb)
-            box_kinds.append(np.array([_PLACE_BOX]))
-        planes = [nav._keep_in]
-        plane_kinds = [np.full(4, _KEEP_IN)]
-        if rules.own_half:
-            planes.append(np.array([[1.0, 0.0, -(r_self + prm.zone_margin)]]))
-            plane_kinds.append(np.array([_OWN_HALF]))
-        if rules.penalty_line_x is not None:
-            side = rules.penalty_side  # -1: keep x <= line - r; +1: keep x >= line + r
-            edge = r_self + prm.zone_margin
-            planes.append(
-                np.array([[-side * 1.0, 0.0, -side * (rules.penalty_line_x + side * edge)]])
-            )
-            plane_kinds.append(np.array([_PENALTY]))
-        disc_arr = np.concatenate(discs)
-        box_arr = np.concatenate(boxes)
-        plane_arr = np.concatenate(planes)
-        kind = np.concatenate([*kinds, *box_kinds, *plane_kinds])
-        n_fixed_boxes = len(box_arr) - len(box_owner)
-        owner_all = np.concatenate(
-            [*owners, box_owner, np.full(n_fixed_boxes + len(plane_arr), -1)]
-        )
-        self.obstacles = ObstacleSet(disc_arr, box_arr, plane_arr, bounds=nav._bounds)
+            extra_kinds += [_PLACE, _PLACE]
+        fixed_boxes, planes, plane_kinds = nav._frame_static(rules)
+        n_extra = len(extra_kinds)
+
+        n_disc = n_all + n_mov + n_extra
+        disc_arr = np.empty((n_disc, 3))
+        disc_arr[:n_all, :2] = rp[idx_all]
+        disc_arr[: n_all + n_mov, 2] = base
+        n_box = n_mov + len(fixed_boxes) + (1 if place is not None else 0)
+        box_arr = np.empty((n_box, 6))
+        if n_mov:
+            ends = rp[idx_mov] + rv[idx_mov] * sweep_t[idx_mov, None]
+            disc_arr[n_all : n_all + n_mov, :2] = ends
+            u = rv[idx_mov] / speed[idx_mov, None]
+            box_arr[:n_mov, 0:2] = 0.5 * (rp[idx_mov] + ends)
+            box_arr[:n_mov, 2:4] = u
+            box_arr[:n_mov, 4] = 0.5 * speed[idx_mov] * sweep_t[idx_mov]
+            box_arr[:n_mov, 5] = base
+        k0 = n_all + n_mov
+        if extra:
+            disc_arr[k0 : k0 + len(extra)] = extra
+        box_arr[n_mov : n_mov + len(fixed_boxes)] = fixed_boxes
+        if place is not None:
+            disc_arr[k0 + len(extra) :] = place[0]
+            box_arr[n_mov + len(fixed_boxes) :] = place[1]
+        # Kinds and owners of every column (the owner: the robot index of a robot's disc or
+        # sweep, else -1).
+        kind_list = [_ROBOT] * (n_all + n_mov) + extra_kinds + [_ROBOT] * n_mov
+        kind_list += [_GOAL, _GOAL, _OWN_DA, _THEIR_DA]
+        if place is not None:
+            kind_list.append(_PLACE_BOX)
+        kind_list += plane_kinds
+        kind = np.array(kind_list)
+        n_cols = len(kind_list)
+        owner_all = np.full(n_cols, -1)
+        owner_all[:n_all] = idx_all
+        owner_all[n_all : n_all + n_mov] = idx_mov
+        owner_all[n_disc : n_disc + n_mov] = idx_mov
+        self.obstacles = ObstacleSet(disc_arr, box_arr, planes, bounds=nav._bounds)
         self.kind = kind
 
         # Masks: which columns apply to which of the active robots. A table of which kinds
         # apply to each robot, then every column by its kind, minus the robot's own disc(s).
-        allowed = np.ones((len(active), _N_KINDS), dtype=bool)
-        for i, (tg, _) in enumerate(active):
-            a = allowed[i]
+        rows = []
+        for tg, _ in active:
+            a = [True] * _N_KINDS
             a[_BALL] = tg.avoid_ball
             if not rules.binds(tg.robot_id):
-                a[[_KEEPOUT, _CIRCLE, _PLACE, _PLACE_BOX, _OWN_HALF, _PENALTY]] = False
+                for k in (_KEEPOUT, _CIRCLE, _PLACE, _PLACE_BOX, _OWN_HALF, _PENALTY):
+                    a[k] = False
             if tg.is_goalie or tg.allow_own_defense_area:
                 a[_OWN_DA] = False
             if tg.allow_their_defense_area:
@@ -561,6 +625,8 @@ class _Frame:
                 a[_PENALTY] = False
             if tg.allow_outside_field:
                 a[_KEEP_IN] = False
+            rows.append(a)
+        allowed = np.array(rows, dtype=bool).reshape(len(active), _N_KINDS)
         masks = allowed[:, kind]
         masks &= owner_all[None, :] != self_idx[:, None]
         self.masks = masks

@@ -84,9 +84,16 @@ def finite_xy(p, fallback=(0.0, 0.0)) -> np.ndarray:
     return np.array([x, y])
 
 
+_BALL_XY: list = [None, 0.0, 0.0]  # (world, x, y) of the last `ball_xy`: asked ~20 times a frame
+
+
 def ball_xy(world: WorldState) -> np.ndarray:
     """The ball's ground position, finite and on the carpet (a ball seen out of bounds, or lost,
-    must not drag targets off the field)."""
+    must not drag targets off the field). A new array each call (callers may change it); the
+    numbers are worked out once per world (a frozen WorldState)."""
+    last = _BALL_XY
+    if last[0] is world:
+        return np.array([last[1], last[2]])
     f = world.field
     x = y = 0.0  # finite_xy's fallback, inlined (this runs dozens of times a frame)
     if world.ball is not None:
@@ -99,7 +106,9 @@ def ball_xy(world: WorldState) -> np.ndarray:
             x = y = 0.0
     bx = f.half_length + f.boundary_width_goal_line
     by = f.half_width + f.boundary_width
-    return np.array([min(max(x, -bx), bx), min(max(y, -by), by)])
+    x, y = min(max(x, -bx), bx), min(max(y, -by), by)
+    last[0], last[1], last[2] = world, x, y
+    return np.array([x, y])
 
 
 def ball_velocity(world: WorldState) -> np.ndarray:
@@ -434,12 +443,18 @@ def rule_zones(ctx: TacticContext, *, goalie: bool = False, kicker: bool = False
     return cache[key]
 
 
-def _rule_zones(ctx: TacticContext, goalie: bool, kicker: bool) -> list[Zone]:
-    f = ctx.world.field
-    r = robot_radius(f)
-    m = r + ZONE_MARGIN  # every rule distance is from the robot's edge; plus tracking slack
-    ball = ball_xy(ctx.world)
-    game = ctx.game
+_FIELD_ZONES: dict[tuple[int, bool, bool], tuple[FieldGeometry, list[Zone]]] = {}
+
+
+def _field_zones(f: FieldGeometry, goalie: bool, far: bool) -> list[Zone]:
+    """The zones that depend on the field alone: the field, our defense area (not for the
+    goalie) and their defense area (with STOP's and free kicks' 0.2 m when `far`). Built once
+    per field object (the field and the zones are frozen); the caller copies the list."""
+    key = (id(f), goalie, far)
+    hit = _FIELD_ZONES.get(key)
+    if hit is not None and hit[0] is f:
+        return hit[1]
+    m = robot_radius(f) + ZONE_MARGIN  # every rule distance is from the robot's edge + slack
     zones: list[Zone] = [KeepIn(f.field_rect)]  # first: the fallback of `nearest_legal`
     if not goalie:
         # Our defense area is the goalie's (a defender entirely inside touching the ball gives a
@@ -451,17 +466,30 @@ def _rule_zones(ctx: TacticContext, goalie: bool, kicker: bool) -> list[Zone]:
                 exits=("x_max", "y_min", "y_max"),
             )
         )
-    phase, ours = _restart(game)
-    stop_like = game.phase in (Phase.STOP, Phase.BALL_PLACEMENT)
     # Their defense area: never inside; 0.2 m off it in STOP and at free kicks.
     a = f.their_defense_area
-    g = m + (THEIR_AREA_DISTANCE if stop_like or phase is Phase.FREE_KICK else 0.0)
+    g = m + (THEIR_AREA_DISTANCE if far else 0.0)
     zones.append(
         KeepOutRect(
             Rect(a.x_min - g, a.x_max + 1.0, a.y_min - g, a.y_max + g),
             exits=("x_min", "y_min", "y_max"),
         )
     )
+    if len(_FIELD_ZONES) >= 64:
+        _FIELD_ZONES.clear()
+    _FIELD_ZONES[key] = (f, zones)
+    return zones
+
+
+def _rule_zones(ctx: TacticContext, goalie: bool, kicker: bool) -> list[Zone]:
+    f = ctx.world.field
+    r = robot_radius(f)
+    m = r + ZONE_MARGIN  # every rule distance is from the robot's edge; plus tracking slack
+    ball = ball_xy(ctx.world)
+    game = ctx.game
+    phase, ours = _restart(game)
+    stop_like = game.phase in (Phase.STOP, Phase.BALL_PLACEMENT)
+    zones = list(_field_zones(f, goalie, stop_like or phase is Phase.FREE_KICK))
     # 0.5 m from the ball: everyone in STOP and placements (our kicker too; our placer runs its
     # own tactic, and the referee counts any other robot near the ball), and all of us at their
     # restarts.

@@ -40,7 +40,10 @@ class Intent:
     label: str = ""  # what the robot is doing, for the viewer
 
     def __post_init__(self) -> None:
-        p = tuple(float(v) for v in np.asarray(self.pos, dtype=float).reshape(-1))
+        p = self.pos
+        # Fast path: already two Python floats (what most tactics pass); else through NumPy.
+        if not (type(p) is tuple and len(p) == 2 and type(p[0]) is float and type(p[1]) is float):
+            p = tuple(float(v) for v in np.asarray(p, dtype=float).reshape(-1))
         if len(p) != 2 or not all(math.isfinite(v) for v in p):
             raise ValueError(f"Intent position must be 2 finite numbers, got {self.pos!r}")
         object.__setattr__(self, "pos", p)

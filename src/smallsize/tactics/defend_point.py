@@ -48,6 +48,22 @@ def _line_steps(n: int) -> np.ndarray:
     return s
 
 
+@functools.lru_cache(maxsize=8)
+def _fan(n: int) -> np.ndarray:
+    """np.linspace(-pi/2, pi/2, n), read-only, built once per n."""
+    a = np.linspace(-math.pi / 2, math.pi / 2, n)
+    a.flags.writeable = False
+    return a
+
+
+@functools.lru_cache(maxsize=64)
+def _radii(dmin: float, dmax: float, n: int) -> np.ndarray:
+    """np.linspace(dmin, dmax, n), read-only, built once per (dmin, dmax, n)."""
+    r = np.linspace(dmin, dmax, n)
+    r.flags.writeable = False
+    return r
+
+
 def defend_point_target(
     ctx: TacticContext,
     center: np.ndarray,
@@ -72,8 +88,8 @@ def defend_point_target(
     else:
         # 2. The allowed spot nearest the shot line: rings around the point, on its goal side.
         to_goal = math.atan2(*(goal - center)[::-1]) if c_goal > 1e-9 else math.pi
-        ang = to_goal + np.linspace(-math.pi / 2, math.pi / 2, params.area_samples)
-        rad = np.linspace(dmin, dmax, params.area_samples)
+        ang = to_goal + _fan(params.area_samples)
+        rad = _radii(dmin, dmax, params.area_samples)
         cand = (
             center[None, None]
             + rad[None, :, None] * np.stack([np.cos(ang), np.sin(ang)], axis=1)[:, None, :]

@@ -135,7 +135,7 @@ class ScriptedOpponent:
             for rid, it in intents.items()
         ]
         try:
-            out = self.nav.step(world, targets, rules)
+            out = self.nav.step(world, targets, rules, debug=False)
         except Exception:  # noqa: BLE001 - a scripted opponent must not stop the match
             log.exception("opponent navigation failed; its robots stop this frame")
             return [RobotCommand(t.robot_id) for t in targets]

@@ -130,6 +130,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 
 from smallsize.proto import ssl_gc_game_event_pb2 as ge_pb2
@@ -475,6 +476,8 @@ class AutoReferee:
         self.internal_errors = 0  # exceptions caught in update() (logged); 0 unless a bug
         cfg = self.config
         self._detectors = default_detectors()
+        self._default_detectors = tuple(self._detectors)
+        self._ctx: FoulContext | None = None  # the context reused with the default detectors
         self._teams = {
             YELLOW: _Team(cfg.yellow_name, cfg.yellow_goalkeeper, cfg.yellow_can_place_ball),
             BLUE: _Team(cfg.blue_name, cfg.blue_goalkeeper, cfg.blue_can_place_ball),
@@ -638,7 +641,8 @@ class AutoReferee:
         if self._command in PLAYING and self._stage in HALVES:
             self._stage_left -= dt
             for tm in self._teams.values():
-                tm.card_times = [c - dt for c in tm.card_times if c - dt > 0.0]
+                if tm.card_times:
+                    tm.card_times = [c - dt for c in tm.card_times if c - dt > 0.0]
         elif self._stage == Ref.NORMAL_HALF_TIME:
             self._stage_left -= dt
         if self._action_active:
@@ -646,8 +650,10 @@ class AutoReferee:
 
     def _track_touches(self, truth: SimTruth) -> None:
         z = float(self._ball[2])
+        max_h = self._max_h
         for team in TEAMS:
-            self._max_h[team] = max(self._max_h[team], z)
+            if z > max_h[team]:  # max(max_h[team], z), which keeps the first unless z is larger
+                max_h[team] = z
         x = float(self._ball[0])
         if self._prev_ball is not None and float(self._prev_ball[0]) * x < 0.0:
             self._crossed_half = True
@@ -667,10 +673,93 @@ class AutoReferee:
     def _run_fouls(self, truth: SimTruth) -> None:
         if self._stage == Ref.NORMAL_HALF_TIME:
             return  # the teams are changing sides; nothing is judged in the break
-        ctx = self._context(truth)
-        for det in self._detectors:
-            for ev in det.check(truth, ctx):
-                self._on_foul(ev)
+        dets = self._detectors
+        if tuple(dets) != self._default_detectors:  # detectors changed: run them all
+            ctx = self._context(truth)
+            for det in dets:
+                for ev in det.check(truth, ctx):
+                    self._on_foul(ev)
+            return
+        # The default detectors, each skipped in the frames where its check() can neither
+        # raise nor change its memory (the conditions are its own early returns; the
+        # stoppage / placement serials it syncs only grow, so a skipped sync is done later).
+        (
+            in_area,
+            touched_in_area,
+            too_fast_kick,
+            crash,
+            double_touch,
+            dribbled,
+            keeper_held,
+            no_progress,
+            too_fast_stop,
+            too_close_kick,
+            too_close_area,
+            interfered,
+            boundary,
+        ) = dets
+        ctx = self._reused_context(truth)
+        playing, in_play, kind = ctx.playing, ctx.ball_in_play, ctx.kick_kind
+        touches = playing and bool(truth.touches)
+        stop_t = ctx.stop_t
+        in_stop = (
+            ctx.command == Ref.STOP
+            and stop_t is not None
+            and ctx.t - stop_t >= ctx.rules.stop_grace_s
+        )
+        at_kick = playing and not in_play
+        running = playing and in_play and kind != "penalty"
+        on_foul = self._on_foul
+        if touches:
+            for ev in in_area.check(truth, ctx):
+                on_foul(ev)
+        if touches or touched_in_area._repeat.active_prev:
+            for ev in touched_in_area.check(truth, ctx):
+                on_foul(ev)
+        if touches or too_fast_kick._window:
+            for ev in too_fast_kick.check(truth, ctx):
+                on_foul(ev)
+        if truth.crashes or crash._repeat.active_prev:
+            for ev in crash.check(truth, ctx):
+                on_foul(ev)
+        if ctx.kick_serial != double_touch._serial or double_touch._watching:
+            for ev in double_touch.check(truth, ctx):
+                on_foul(ev)
+        if (
+            dribbled._start
+            or dribbled._reported
+            or (playing and np.count_nonzero(truth.robot_dribbling))
+        ):
+            for ev in dribbled.check(truth, ctx):
+                on_foul(ev)
+        if running or keeper_held._team != 0:
+            for ev in keeper_held.check(truth, ctx):
+                on_foul(ev)
+        if running or no_progress._anchor is not None:
+            for ev in no_progress.check(truth, ctx):
+                on_foul(ev)
+        if in_stop:
+            for ev in too_fast_stop.check(truth, ctx):
+                on_foul(ev)
+        if in_stop or (at_kick and kind in ("free", "kickoff") and ctx.kick_team in TEAMS):
+            for ev in too_close_kick.check(truth, ctx):
+                on_foul(ev)
+        if in_stop or (
+            at_kick and kind == "free" and ctx.t - ctx.command_t >= ctx.rules.free_kick_grace_s
+        ):
+            for ev in too_close_area.check(truth, ctx):
+                on_foul(ev)
+        if ctx.placement_team in TEAMS and ctx.placement_target is not None:
+            for ev in interfered.check(truth, ctx):
+                on_foul(ev)
+        # BoundaryCrossing raises only in the frame the ball goes over the wall; otherwise its
+        # check() just remembers where the ball is.
+        outside = beyond_wall(ctx.field, ctx.ball_xy)
+        if outside and not boundary._outside:
+            for ev in boundary.check(truth, ctx):
+                on_foul(ev)
+        else:
+            boundary._outside = outside
 
     # ----- flow ------------------------------------------------------------------------------
 
@@ -750,8 +839,21 @@ class AutoReferee:
             and self._t - self._last_teleport_t >= TELEPORT_RETRY_S
         ):
             self._teleport_ball(self._ref_target)
-        if self._go(self.config.prepare_time_s, self._stop_ready(truth)):
+        if self._go_when(self.config.prepare_time_s, self._stop_ready, truth):
             self._issue_restart(r)
+
+    def _go_when(self, min_time: float, ready, truth: SimTruth) -> bool:
+        """_go(min_time, ready(truth)), the (side-effect free) ready(truth) evaluated only
+        when the answer depends on it."""
+        if self._manual:
+            self._manual = False
+            return True
+        if not self.config.auto_continue:
+            return False
+        elapsed = self._t - self._command_t
+        if elapsed < min_time:
+            return False
+        return elapsed >= self.config.max_prepare_wait_s or ready(truth)
 
     def _stop_ready(self, truth: SimTruth) -> bool:
         ball = self._ball_xy()
@@ -762,7 +864,10 @@ class AutoReferee:
         ):
             return False
         limit = self.config.foul_rules.ball_distance + self.field.max_robot_radius
-        return _min_robot_distance(truth, ball) >= limit - READY_TOLERANCE
+        _, _, nearest = _min_distances(
+            truth.robot_pos, truth.robot_team, truth.robot_present, ball[0], ball[1], 0, 0
+        )
+        return nearest >= limit - READY_TOLERANCE
 
     def _placing_team(self, r: Restart) -> int:
         if self.config.placement == "auto":
@@ -803,8 +908,7 @@ class AutoReferee:
         dist = _dist(ball, target)
         rad = self.field.max_robot_radius
         clearance = self.config.foul_rules.ball_distance if r.kind == "force" else 0.05
-        own = _min_robot_distance(truth, ball, team=placer)
-        opp = _min_robot_distance(truth, ball, team=other_team(placer))
+        own, opp = _min_team_distances(truth, ball, placer, other_team(placer))
         if (
             self._ball_speed() < self.config.stationary_speed
             and dist <= self.config.placement_tolerance
@@ -859,12 +963,12 @@ class AutoReferee:
             self._teleport_ball(spot)
         kickoff = self._command in (Ref.PREPARE_KICKOFF_YELLOW, Ref.PREPARE_KICKOFF_BLUE)
         if kickoff:
-            ready = at_spot and self._kickoff_ready(truth)
+            ready = self._kickoff_ready if at_spot else _never
             min_time = self.config.kickoff_prepare_s
         else:
-            ready = at_spot
+            ready = _always if at_spot else _never
             min_time = self.config.penalty_prepare_s
-        if self._go(min_time, ready):
+        if self._go_when(min_time, ready, truth):
             team = _command_team(self._command)
             self._set_command(Ref.NORMAL_START)
             self._begin_kick("kickoff" if kickoff else "penalty", team)
@@ -873,6 +977,21 @@ class AutoReferee:
 
     def _kickoff_ready(self, truth: SimTruth) -> bool:
         """Every robot in its own half, but the kicking team may stand in the centre circle."""
+        verdict = _kickoff_verdict(
+            truth.robot_pos,
+            truth.robot_team,
+            truth.robot_present,
+            _command_team(self._command),
+            self.own_goal_sign(YELLOW),
+            self.own_goal_sign(BLUE),
+            self.field.center_circle_radius,
+            self.field.max_robot_radius - READY_TOLERANCE,
+        )
+        if verdict >= 0:
+            return verdict == 1
+        return self._kickoff_ready_exact(truth)  # a robot on the circle's edge
+
+    def _kickoff_ready_exact(self, truth: SimTruth) -> bool:
         rows = np.flatnonzero(truth.robot_present)
         team, pos = truth.robot_team[rows], truth.robot_pos[rows]
         in_circle = (team == _command_team(self._command)) & (
@@ -1407,6 +1526,41 @@ class AutoReferee:
             ball_xy=(float(truth.ball_pos[0]), float(truth.ball_pos[1])),
         )
 
+    def _reused_context(self, truth: SimTruth) -> FoulContext:
+        """_context(truth) for the default detectors (none keeps the context past its check):
+        one object, its fields set anew each frame."""
+        ctx = self._ctx
+        if ctx is None:
+            ctx = self._ctx = self._context(truth)
+            return ctx
+        ctx.own_sign, ctx.defense_areas, ctx.keeper = self._sides()
+        lt = self._last_touch
+        command = self._command
+        placing = command in PLACEMENT
+        ctx.field = self.field
+        ctx.rules = self.config.foul_rules
+        ctx.division = self.config.division
+        ctx.t = self._t
+        ctx.command = command
+        ctx.command_t = self._command_t
+        ctx.stop_t = self._stop_t
+        ctx.stoppage = self._stoppage
+        ctx.playing = command in PLAYING
+        ctx.ball_in_play = self._ball_in_play
+        ctx.kick_kind = self._kick_kind
+        ctx.kick_team = self._kick_team
+        ctx.kick_serial = self._kick_serial
+        ctx.present = self._present_rows
+        ctx.placement_team = self._placer if placing else 0
+        ctx.placement_target = self._target if placing else None
+        ctx.placement_serial = self._placement_serial
+        ctx.prev_ball_vel = self._prev_ball_vel
+        ctx.last_touch = (lt.team, lt.robot_id) if lt else None
+        ctx.rows = self._rows
+        pos = truth.ball_pos
+        ctx.ball_xy = (float(pos[0]), float(pos[1]))
+        return ctx
+
     def _next_command(self) -> int | None:
         if self._command in PREPARE:
             return Ref.NORMAL_START
@@ -1519,9 +1673,11 @@ class AutoReferee:
         m.current_action_time_remaining = (
             int(round(self._action_left * 1e6)) if self._action_active else 0
         )
-        for info, team in ((m.yellow, YELLOW), (m.blue, BLUE)):
-            if times := self._teams[team].card_times:
-                info.yellow_card_times.extend([max(int(round(c * 1e6)), 0) for c in times])
+        teams = self._teams
+        if times := teams[YELLOW].card_times:
+            m.yellow.yellow_card_times.extend([max(int(round(c * 1e6)), 0) for c in times])
+        if times := teams[BLUE].card_times:
+            m.blue.yellow_card_times.extend([max(int(round(c * 1e6)), 0) for c in times])
         return m
 
     def _fallback_message(self) -> ref_pb2.Referee:
@@ -1554,6 +1710,39 @@ def _finite3(a: np.ndarray) -> bool:
     return math.isfinite(x) and math.isfinite(y) and math.isfinite(z)
 
 
+@numba.njit(cache=True)
+def _kickoff_verdict(pos, team, present, kicker, sign_yellow, sign_blue, radius, limit):
+    """AutoReferee._kickoff_ready_exact compiled: 1 ready, 0 not ready, -1 undecided (a robot
+    whose centre-circle test is too close to call without numpy's hypot)."""
+    undecided = False
+    r2 = radius * radius
+    for i in range(team.size):
+        if not present[i]:
+            continue
+        tm = team[i]
+        if tm != YELLOW and tm != BLUE:
+            continue
+        sign = sign_blue if tm == BLUE else sign_yellow
+        if not sign * pos[i, 0] < limit:
+            continue  # in its own half
+        if tm != kicker:
+            return 0
+        d2 = pos[i, 0] * pos[i, 0] + pos[i, 1] * pos[i, 1]
+        if d2 > r2 * (1.0 + 1e-9):
+            return 0  # short and outside the circle
+        if d2 >= r2 * (1.0 - 1e-9):
+            undecided = True
+    return -1 if undecided else 1
+
+
+def _always(truth: SimTruth) -> bool:
+    return True
+
+
+def _never(truth: SimTruth) -> bool:
+    return False
+
+
 def _finite(v) -> bool:
     try:
         return math.isfinite(float(v))
@@ -1581,6 +1770,39 @@ def _min_robot_distance(truth: SimTruth, p: Point, team: int | None = None) -> f
         return math.inf
     d = np.hypot(truth.robot_pos[rows, 0] - p[0], truth.robot_pos[rows, 1] - p[1])
     return float(d.min())
+
+
+@numba.njit(cache=True)
+def _min_distances(pos, team, present, px, py, a, b):
+    """(_min_robot_distance to (px, py) of team a, of team b, of every robot) compiled: the
+    same np.hypot of the same differences (numba calls the C library's hypot, as numpy does),
+    the same minimum (a NaN distance gives NaN, as ndarray.min does)."""
+    best = np.array([np.inf, np.inf, np.inf])
+    nan = np.array([False, False, False])
+    for i in range(team.size):
+        if not present[i]:
+            continue
+        d = np.hypot(pos[i, 0] - px, pos[i, 1] - py)
+        k = 0 if team[i] == a else 1 if team[i] == b else -1
+        for j in (k, 2):
+            if j < 0:
+                continue
+            if d != d:
+                nan[j] = True
+            elif d < best[j]:
+                best[j] = d
+    for j in range(3):
+        if nan[j]:
+            best[j] = np.nan
+    return best[0], best[1], best[2]
+
+
+def _min_team_distances(truth: SimTruth, p: Point, a: int, b: int) -> tuple[float, float]:
+    """(_min_robot_distance(truth, p, a), _min_robot_distance(truth, p, b))."""
+    da, db, _ = _min_distances(
+        truth.robot_pos, truth.robot_team, truth.robot_present, p[0], p[1], a, b
+    )
+    return da, db
 
 
 def _well_formed(truth: SimTruth) -> bool:

@@ -248,7 +248,7 @@ class Simulator:
         ref_msg, events = None, []
         if self.referee is not None:
             update = self.referee.update(truth, trusted=True)
-            ref_msg, events = update.message, list(update.new_events)
+            ref_msg, events = update.message, update.new_events  # a fresh list each frame
             if update.ball_teleport is not None:
                 self.teleport_ball((*update.ball_teleport, BALL_RADIUS))
                 truth = self._make_truth(touches, crashes, dribbling)

@@ -49,7 +49,7 @@ def world(t=0.0, frame=0, noise=0.0, rng=None, theirs=THEIRS, ours=OURS):
 
 
 def test_supporters_spread_out_over_the_field():
-    planner = SupportPlanner()
+    planner = SupportPlanner(SupportParams(shot_cone_factor=1.0))  # the discount alone
     plan = planner.plan(world(), SUPPORTERS)
     assert set(plan) == set(SUPPORTERS)
     pts = np.array([plan[r].point for r in SUPPORTERS])
@@ -57,7 +57,9 @@ def test_supporters_spread_out_over_the_field():
     gaps = [np.hypot(*(pts[i] - pts[j])) for i in range(3) for j in range(i + 1, 3)]
     assert min(gaps) >= planner.params.discount_inner
     # Without the discount the first two would crowd the same best spot.
-    alone = SupportPlanner(SupportParams(discount_inner=0.0, discount_outer=1e-6))
+    alone = SupportPlanner(
+        SupportParams(discount_inner=0.0, discount_outer=1e-6, shot_cone_factor=1.0)
+    )
     crowd = alone.plan(world(), SUPPORTERS)
     crowd_pts = np.array([crowd[r].point for r in SUPPORTERS])
     crowd_gaps = [
@@ -170,3 +172,79 @@ def test_choice_unpacks_as_point_score_kind():
     plan = SupportPlanner().plan(world(), (5,))
     point, score, kind = plan[5]
     assert point.shape == (2,) and score == plan[5].score and kind == plan[5].kind
+
+
+def test_a_region_is_planned_on_its_cells_only_with_the_same_choice():
+    from smallsize.evaluation.supporters import _region_mask
+
+    region = (1.5, -3.0, 4.0, 0.5)
+    on_cells = SupportPlanner()
+    whole = SupportPlanner()
+    for k in range(3):
+        w = world(k / 60, k)
+        a = on_cells.plan(w, (4, 5), regions={4: region, 5: (1.0, 0.0, 3.0, 3.0)})
+        b = whole.plan(  # callables without bounds: the whole field is evaluated
+            w,
+            (4, 5),
+            regions={
+                4: lambda p: _region_mask(region, p),
+                5: lambda p: _region_mask((1.0, 0.0, 3.0, 3.0), p),
+            },
+        )
+        assert len(on_cells.last_field.points) < len(whole.last_field.points) / 2
+        for r in (4, 5):
+            assert np.allclose(a[r].point, b[r].point) and a[r].kind == b[r].kind
+            assert a[r].score == b[r].score and a[r].score > 0.0
+
+
+def test_a_supporter_far_from_its_region_walks_toward_its_best_spot():
+    ours = (*OURS[:2], robot(3, -5.0, 3.0))
+    plan = SupportPlanner().plan(world(ours=ours), (3,), regions={3: (3.5, -3.0, 4.5, 3.0)})
+    c = plan[3]
+    assert not c.reachable and c.score > 0.0
+    assert 3.5 <= c.point[0] <= 4.5
+    near = SupportPlanner().plan(world(), (5,), regions={5: (1.5, -1.0, 3.0, 2.0)})[5]
+    assert near.reachable
+
+
+def test_supporters_keep_off_our_other_robots():
+    planner = SupportPlanner()
+    free = planner.plan(world(), (5,))[5]
+    # Another of our robots (not a supporter, not the passer) stands right beside that spot,
+    # off its pass lane and its shot: only the discount keeps the supporter away from it.
+    mate = robot(7, *(free.point + (0.0, 0.25)))
+    ours = (*OURS, mate)
+    moved = SupportPlanner().plan(world(ours=ours), (5,))[5]
+    assert np.hypot(*(moved.point - mate.pos)) >= planner.params.mate_inner
+    blind = SupportParams(mate_inner=0.0, mate_outer=1e-6)
+    crowd = SupportPlanner(blind).plan(world(ours=ours), (5,))[5]
+    assert np.hypot(*(crowd.point - mate.pos)) < planner.params.mate_inner
+
+
+def test_supporters_keep_out_of_our_shot_and_off_announced_pass_lanes():
+    # Without the rule the supporter takes a spot inside the cone from the ball to their goal.
+    blind = SupportPlanner(SupportParams(shot_cone_factor=1.0)).plan(world(), (5,))[5]
+    a, b = F.goal_posts(False)
+    ball = np.array([0.5, -1.0])
+
+    def in_cone(p):  # between the lines from the ball to the posts, before the goal line
+        def side(q):
+            d, e = q - ball, p - ball
+            return d[0] * e[1] - d[1] * e[0]
+
+        return p[0] < a[0] and side(np.array(a)) * side(np.array(b)) < 0.0
+
+    planner = SupportPlanner()
+    free = planner.plan(world(), (5,))[5]
+    assert in_cone(blind.point) and not in_cone(free.point)
+    assert free.score > 0.0
+    # A pass announced to robot 3 from the ball: robot 5 keeps off its lane.
+    target = free.point + (0.8, 0.0)
+    lane = [(3, tuple(ball), tuple(target))]
+    off = SupportPlanner().plan(world(), (5,), keep_clear=lane)[5]
+    e = target - ball
+    t = np.clip((off.point - ball) @ e / (e @ e), 0.0, 1.0)
+    assert np.hypot(*(off.point - (ball + t * e))) >= planner.params.lane_clear
+    # ... but not off a lane announced to itself.
+    own = SupportPlanner().plan(world(), (5,), keep_clear=[(5, tuple(ball), tuple(target))])[5]
+    assert np.allclose(own.point, free.point)

@@ -1,4 +1,6 @@
-"""Support positioning: the evaluation, position_for_pass / deflection / rebound / loose_ball."""
+"""Support positioning: position_for_pass / deflection (the pass fields through SupportPlanner),
+position_for_rebound (the sampled search of evaluation/support.py, tested here too) and
+position_for_loose_ball."""
 
 from __future__ import annotations
 
@@ -6,11 +8,14 @@ import math
 
 import numpy as np
 import pytest
-from tactic_helpers import FIELD_B, R, build, ctx, game, legal_for_field_robot, world
+from tactic_helpers import FIELD_A, FIELD_B, R, build, ctx, game, legal_for_field_robot, world
 
+from smallsize.evaluation.pass_fields import KINDS as PASS_KINDS
+from smallsize.evaluation.pass_fields import kind_indices
 from smallsize.evaluation.support import SupportParams, SupportSearch, support_scores
+from smallsize.evaluation.supporters import SupportPlanner
 from smallsize.tactics._geometry import segment_distances
-from smallsize.tactics.position_for_pass import PositionForPass
+from smallsize.tactics.position_for_pass import CLAIMS, PositionForPass
 from smallsize.world.game_state import Phase
 
 HL, HW = FIELD_B.half_length, FIELD_B.half_width
@@ -112,6 +117,83 @@ def test_two_supporters_take_different_spots():
     assert np.linalg.norm(pa - pb) > 0.8
 
 
+def test_supporters_share_the_teams_planner_and_claim_their_spots():
+    w = _open_play()
+    shared: dict = {}
+    a, b = build(PASS), build("position_for_pass {F rect 0 -0.9 0.7 0.9} one_touch")
+    for _ in range(3):
+        c = ctx(w, shared=shared)
+        pa = np.array(a.step(c, w.our_robot(2)).pos)
+        pb = np.array(b.step(c, w.our_robot(3)).pos)
+        w = type(w)(**{**w.__dict__, "t": w.t + 1 / 60})
+    planner = SupportPlanner.in_shared(shared)
+    assert set(planner.last_views) == {2, 3}  # one plan for both
+    assert a.choice.score > 0.0 and a.choice.kind in PASS_KINDS
+    assert b.choice.kind == "one_touch"
+    # The sampled rebound search keeps off the spots the supporters claim.
+    assert shared[CLAIMS]["points"] == {2: tuple(pa), 3: tuple(pb)}
+
+
+@pytest.mark.parametrize(
+    ("word", "kinds"),
+    [("chip", "chip"), ("turn", "turn"), ("one_touch", "one_touch")],
+)
+def test_the_plays_kind_word_picks_the_pass_field(word, kinds):
+    # The ball in our half, their robots spread out: every kind has some open spot.
+    w = world(
+        ball=(-1.5, 0.0),
+        ours=[(0, -4.2, 0.0), (1, -1.6, 0.0), (2, 0.5, -1.0)],
+        theirs=[(5, -0.5, 0.3), (6, 1.0, 1.5), (7, 2.0, -1.5), (8, 4.2, 0.0)],
+    )
+    t = build(f"position_for_pass {{F rect -0.3 -0.9 0.6 0.9}} {word}")
+    p = np.array(t.step(ctx(w), w.our_robot(2)).pos)
+    assert t.choice.score > 0.0
+    assert PASS_KINDS.index(t.choice.kind) in kind_indices(kinds)
+    assert np.allclose(p, t.choice.point)
+
+
+def test_the_header_field_lies_within_a_chips_reach_of_the_ball():
+    # A chip passes over a point at half the robot's height only a short way from the kick
+    # (the simulated kicker's chip limit): a header supporter looks only there.
+    w = world(ball=(3.0, 2.0), ours=[(0, -4.2, 0.0), (1, 3.1, 2.1), (2, 2.4, 1.2)])
+    t = build("position_for_pass {F rect 0.4 0.2 0.7 0.9} header")
+    c = ctx(w)
+    p = np.array(t.step(c, w.our_robot(2)).pos)
+    planner = SupportPlanner.in_shared(c.shared)
+    view, pts = planner.last_views[2], planner.last_field.points
+    assert view.max() > 0.0
+    assert np.hypot(*(pts[view > 0.0] - (3.0, 2.0)).T).max() < 0.9
+    assert t.choice.kind in ("header", "")  # "": the band is too thin for a robust spot
+    assert legal_for_field_robot(p)
+
+
+def test_a_supporter_far_from_its_region_heads_into_it():
+    # Division A: from its own corner the robot reaches no cell of the region before a pass.
+    w = world(
+        ball=(-1.0, 0.5), ours=[(0, -5.8, 0.0), (1, -1.1, 0.5), (2, -5.0, -4.0)], field=FIELD_A
+    )
+    t = build("position_for_pass {F rect 0.55 -0.9 0.7 0.9}")
+    p = np.array(t.step(ctx(w), w.our_robot(2)).pos)
+    hl = FIELD_A.half_length
+    assert 0.55 * hl - 1e-6 <= p[0] <= 0.7 * hl + 1e-6
+    assert t.choice.score > 0.0 and not t.choice.reachable
+
+
+def test_a_supporter_keeps_off_the_lane_of_a_pass_announced_to_another_robot():
+    from smallsize.tactics.signals import PassBoard, PassPlan
+
+    w = _open_play()
+    t = build(PASS)
+    free = np.array(t.step(ctx(w), w.our_robot(2)).pos)
+    board = PassBoard()
+    ball = np.array([-1.0, 0.5])
+    target = ball + 1.6 * (free - ball)  # a pass to robot 3 straight over the free spot
+    board.announce(PassPlan(1, 3, tuple(target), "flat", 3.0, w.t + 1.0, w.t))
+    t = build(PASS)
+    p = np.array(t.step(ctx(w, shared={"passes": board}), w.our_robot(2)).pos)
+    assert segment_distances(p[None], ball, target)[0] >= 0.25
+
+
 def test_position_for_pass_in_stop_keeps_clear_of_the_ball():
     w = world(ball=(1.5, 0.0), ours=[(1, 1.6, 0.2)], theirs=[(5, 3.0, 0.0)])
     t = build("position_for_pass {B rect -0.3 -0.3 0.3 0.3}")  # a region all round the ball
@@ -124,6 +206,7 @@ def test_position_for_deflection_is_a_one_touch_spot_near_their_goal():
     w = world(ball=(3.0, 2.5), ours=[(1, 0.0, 0.0), (2, 3.0, 2.3)], theirs=[(8, 4.3, 0.0)])
     t = build("position_for_deflection")
     p = np.array(t.step(ctx(w), w.our_robot(1)).pos)
+    assert t.choice.kind == "one_touch" and t.choice.score > 0.0
     assert p[0] > HL - FIELD_B.penalty_area_depth - 1.3
     assert legal_for_field_robot(p, margin=0.2)
     pass_dir = np.array([3.0, 2.5]) - p

@@ -12,8 +12,12 @@ own position, and scores every point (vectorized) by
 - a pass length that is neither too short nor too long,
 - not standing in our ball's shot cone,
 
-then keeps the previous choice unless the new best beats it by `hysteresis` (no jitter). The
-pass-and-shoot fields of issue 7 replace the score; the search and its memory stay.
+then keeps the previous choice unless the new best beats it by `hysteresis` (no jitter).
+
+Only position_for_rebound uses it now (through tactics/position_for_pass.SupportTactic, with
+kind "rebound": the "pass" comes off their keeper, which the paper's pass fields do not model).
+position_for_pass and position_for_deflection stand on the pass fields (pass_fields.py) through
+the team's SupportPlanner (supporters.py).
 """
 
 from __future__ import annotations

@@ -17,7 +17,18 @@ it once for every kind. Each supporter then takes its own view of it:
   chosen on the lowest value within `robust_cells` around it, a kept one is worth the highest
   value around it;
 - not crossed: two supporters that both take new spots exchange them when that shortens their
-  walk by `untangle_gain` and each can take the other's (reach, kinds, region).
+  walk by `untangle_gain` and each can take the other's (reach, kinds, region);
+- clear of our other robots: our robots that are neither supporters nor the passer (a receiver
+  waiting for the pass, a defender, a rebound waiter) discount the field within a smaller ramp
+  (`mate_inner` .. `mate_outer`), so a supporter does not stand on a teammate's feet;
+- out of our own ball's way: inside the cone from the ball to their goal posts a supporter
+  would block the shot of the robot at the ball (the field counts `shot_cone_factor` there),
+  and on the lane of a pass announced to another robot (`keep_clear`, from the team's pass
+  board) it would block the pass (0 there);
+- still going somewhere when nothing is reachable in time: a supporter far from its region (just
+  assigned, or its region moved with the ball) has no cell it reaches before the pass, so it is
+  planned on the field without the reach constraint (`SupportChoice.reachable` false) and walks
+  toward the best spot; reach counts again once it gets there in time.
 
     planner = SupportPlanner.in_shared(ctx.shared)             # one per team, persists
     plan = planner.plan(world, [3, 5, 7], kinds="any", cache=ctx.shared)
@@ -28,7 +39,10 @@ this frame and the last):
 
     choice = planner.request(world, robot.robot_id, "one_touch", cache=ctx.shared)
 
-Both compute at most once per frame (the cache holds the frame's result).
+Both compute at most once per frame (the cache holds the frame's result). When every supporter
+has a region whose bounds are known (a tuple, or a callable with a `bounds` attribute), only the
+rectangle of grid cells covering the regions is evaluated; the choices are the same as on the
+whole grid (cells outside a robot's region are 0 for it either way).
 """
 
 from __future__ import annotations
@@ -43,11 +57,13 @@ import numpy as np
 from smallsize.evaluation.pass_fields import (
     KINDS,
     N_KINDS,
+    Grid,
     PassField,
     PassFieldParams,
     Workspace,
     field_grid,
     kind_indices,
+    nearest_to,
     world_pass_field,
 )
 
@@ -72,6 +88,15 @@ class SupportParams:
     memory: float = 1.0  # s a kept point survives without being planned
     robust_cells: int = 1  # choose on the minimum over this many grid cells around a point
     untangle_gain: float = 0.2  # m: swap two new targets when the walk gets this much shorter
+    # Our robots outside the plan (not supporters, not the passer) take the area around them.
+    mate_inner: float = 0.35  # m: no spot this close to another of our robots
+    mate_outer: float = 0.9  # m: no discount beyond this
+    # Not in the way of our own ball: inside the cone from the ball to their goal posts (grown
+    # by `cone_margin`) a supporter would block the shot of the robot at the ball ...
+    shot_cone_factor: float = 0.1  # ... so the field counts this much there (1: no rule)
+    cone_margin: float = 0.09  # m, the robot's radius
+    # ... and it keeps off the lanes of passes announced to other robots (`keep_clear`).
+    lane_clear: float = 0.25  # m from the ball's path (robot radius + ball + tracking slack)
 
 
 @dataclass(frozen=True)
@@ -87,6 +112,9 @@ class SupportChoice:
     t_pass: float = math.inf  # s the pass of that kind needs to get there
     aim: np.ndarray | None = None  # (2,) where the shot from there would go
     kept: bool = False  # the point kept from the last frame (hysteresis)
+    # False: no cell of its region is reachable before the pass; planned without the reach
+    # constraint (the robot walks toward the best spot and is reachable once near it).
+    reachable: bool = True
 
     def __iter__(self):
         """Unpacks as (point, score, kind)."""
@@ -103,31 +131,63 @@ def move_time(dist, acc: float, vmax: float):
 
 @numba.njit(cache=True)
 def _supporter_view(
-    points, score, t_pass, kind_mask, rx, ry, prep, acc, vmax, others, r_in, r_out, out, best_k
+    points,
+    score,
+    factor,
+    t_pass,
+    kind_mask,
+    rx,
+    ry,
+    prep,
+    acc,
+    vmax,
+    others,
+    r_in,
+    r_out,
+    out,
+    best_k,
 ):
-    """out[i]: the best allowed kind's score at points[i], reachable in time by a robot at
-    (rx, ry) and discounted near `others`; best_k[i] that kind (-1 when none)."""
+    """out[i]: the best allowed kind's score at points[i] times factor[i], reachable in time by
+    a robot at (rx, ry) and discounted near `others` (others[j] takes everything within r_in[j] and
+    nothing beyond r_out[j]); best_k[i] that kind (-1 when none)."""
     t_acc = vmax / acc
     d_acc = 0.5 * vmax * t_acc
-    span = max(r_out - r_in, 1e-9)
+    n_k = score.shape[1]
+    m = others.shape[0]
+    r_out2 = np.empty(m)
+    inv_span = np.empty(m)
+    for j in range(m):
+        r_out2[j] = r_out[j] * r_out[j]
+        inv_span[j] = 1.0 / max(r_out[j] - r_in[j], 1e-9)
     for i in range(points.shape[0]):
+        out[i] = 0.0
+        best_k[i] = -1
+        # Nothing of an allowed kind here (a hard constraint, no free angle, blocked lanes):
+        # no discount or reach to work out.
+        top = 0.0
+        for k in range(n_k):
+            if kind_mask[k] and score[i, k] > top:
+                top = score[i, k]
+        disc = factor[i]
+        if top <= 0.0 or disc <= 0.0:
+            continue
         px, py = points[i, 0], points[i, 1]
-        disc = 1.0
-        for j in range(others.shape[0]):
+        for j in range(m):
             dx, dy = px - others[j, 0], py - others[j, 1]
             d2 = dx * dx + dy * dy
-            if d2 < r_out * r_out:
-                disc *= max(0.0, (math.sqrt(d2) - r_in) / span)
+            if d2 < r_out2[j]:
+                disc *= max(0.0, (math.sqrt(d2) - r_in[j]) * inv_span[j])
+        if disc <= 0.0:
+            continue
+        dx, dy = px - rx, py - ry
+        dist = math.sqrt(dx * dx + dy * dy)
+        t_move = math.sqrt(2.0 * dist / acc) if dist <= d_acc else t_acc + (dist - d_acc) / vmax
         best = 0.0
         kb = -1
-        if disc > 0.0:
-            dx, dy = px - rx, py - ry
-            dist = math.sqrt(dx * dx + dy * dy)
-            t_move = math.sqrt(2.0 * dist / acc) if dist <= d_acc else t_acc + (dist - d_acc) / vmax
-            for k in range(score.shape[1]):
-                if kind_mask[k] and score[i, k] > best and t_move <= t_pass[i, k] + prep:
-                    best = score[i, k]
-                    kb = k
+        for k in range(n_k):
+            if kind_mask[k] and score[i, k] > best and t_move <= t_pass[i, k] + prep:
+                best = score[i, k]
+                kb = k
         out[i] = best * disc
         best_k[i] = kb
 
@@ -143,6 +203,127 @@ def _kinds_key(kinds, ids: Sequence[int]):
 
 
 Region = tuple | Callable[[np.ndarray], np.ndarray]
+
+
+def _clear_factor(field, pts, ball, ids, keep_clear, p: SupportParams, out) -> np.ndarray:
+    """out (n,): the factor on the field for staying out of our own ball's way:
+    `shot_cone_factor` in the cone from the ball to their goal posts (grown by `cone_margin`,
+    while the ball is before their goal line), 0 on the lanes of passes announced to robots
+    other than the supporters, else 1."""
+    a, b = field.goal_posts(False)
+    segs = [(*map(float, s0), *map(float, s1)) for rid, s0, s1 in keep_clear if int(rid) not in ids]
+    seg_arr = np.array(segs, float).reshape(-1, 4)
+    cone = p.shot_cone_factor < 1.0 and float(ball[0]) < float(a[0]) - 1e-6
+    _clear_nb(
+        pts,
+        float(ball[0]),
+        float(ball[1]),
+        float(a[0]),
+        float(a[1]),
+        float(b[0]),
+        float(b[1]),
+        p.cone_margin,
+        p.shot_cone_factor if cone else 1.0,
+        seg_arr,
+        p.lane_clear,
+        out,
+    )
+    return out
+
+
+@numba.njit(cache=True)
+def _clear_nb(pts, bx, by, ax, ay, cx, cy, margin, cone_factor, segs, lane, out):
+    """out[i]: cone_factor inside triangle (ball, a, c) grown by margin, 0 within `lane` of
+    any segment (x0, y0, x1, y1) of segs, else 1."""
+    tri = ((bx, by, ax, ay), (ax, ay, cx, cy), (cx, cy, bx, by))
+    norms = np.empty(3)
+    for e in range(3):
+        dx, dy = tri[e][2] - tri[e][0], tri[e][3] - tri[e][1]
+        norms[e] = max(math.sqrt(dx * dx + dy * dy), 1e-12)
+    for i in range(pts.shape[0]):
+        px, py = pts[i, 0], pts[i, 1]
+        f = 1.0
+        if cone_factor < 1.0:
+            pos = True
+            neg = True
+            for e in range(3):
+                x0, y0, x1, y1 = tri[e]
+                sd = ((px - x0) * (y1 - y0) - (py - y0) * (x1 - x0)) / norms[e]
+                pos = pos and sd >= -margin
+                neg = neg and sd <= margin
+            if pos or neg:
+                f = cone_factor
+        for j in range(segs.shape[0]):
+            x0, y0, x1, y1 = segs[j, 0], segs[j, 1], segs[j, 2], segs[j, 3]
+            ex, ey = x1 - x0, y1 - y0
+            ee = max(ex * ex + ey * ey, 1e-12)
+            t = min(max(((px - x0) * ex + (py - y0) * ey) / ee, 0.0), 1.0)
+            qx, qy = px - (x0 + t * ex), py - (y0 + t * ey)
+            if qx * qx + qy * qy < lane * lane:
+                f = 0.0
+                break
+        out[i] = f
+
+
+def _region_bounds(region: Region | None) -> tuple[float, float, float, float] | None:
+    """(x0, y0, x1, y1) around a region; None when unknown (a callable without `bounds`)."""
+    if region is None:
+        return None
+    if callable(region):
+        b = getattr(region, "bounds", None)
+        return None if b is None else tuple(float(v) for v in b)
+    r = tuple(float(v) for v in region)
+    if len(r) == 4:
+        return (min(r[0], r[2]), min(r[1], r[3]), max(r[0], r[2]), max(r[1], r[3]))
+    if len(r) == 3:
+        return (r[0] - abs(r[2]), r[1] - abs(r[2]), r[0] + abs(r[2]), r[1] + abs(r[2]))
+    return None
+
+
+def _sub_grid(grid: Grid, ids, regions) -> Grid:
+    """The rectangle of grid cells covering every supporter's region (bounds), or the grid."""
+    if not ids:
+        return grid
+    boxes = [_region_bounds(regions.get(rid)) for rid in ids]
+    if any(b is None or not all(math.isfinite(v) for v in b) for b in boxes):
+        return grid
+    x0 = min(b[0] for b in boxes)
+    y0 = min(b[1] for b in boxes)
+    x1 = max(b[2] for b in boxes)
+    y1 = max(b[3] for b in boxes)
+    xs, ys = grid.xs, grid.ys
+    # One cell of margin: the robust choice looks at the neighbours of a region's edge cells.
+    ix0 = max(int(np.searchsorted(xs, x0)) - 1, 0)
+    ix1 = min(int(np.searchsorted(xs, x1, side="right")) + 1, len(xs))
+    iy0 = max(int(np.searchsorted(ys, y0)) - 1, 0)
+    iy1 = min(int(np.searchsorted(ys, y1, side="right")) + 1, len(ys))
+    if ix1 <= ix0 or iy1 <= iy0:
+        ix0, ix1, iy0, iy1 = 0, 1, 0, 1  # nothing of the field: one cell (scores 0 there)
+    if (ix0, ix1, iy0, iy1) == (0, len(xs), 0, len(ys)):
+        return grid
+    key = (id(grid), ix0, ix1, iy0, iy1)
+    hit = _SUB_GRIDS.get(key)
+    if hit is not None and hit[0] is grid:
+        return hit[1]
+    if len(_SUB_GRIDS) >= 256:
+        _SUB_GRIDS.clear()
+    sub = _cut(grid, ix0, ix1, iy0, iy1)
+    _SUB_GRIDS[key] = (grid, sub)
+    return sub
+
+
+_SUB_GRIDS: dict[tuple, tuple[Grid, Grid]] = {}
+
+
+def _cut(grid: Grid, ix0: int, ix1: int, iy0: int, iy1: int) -> Grid:
+    xs = grid.xs[ix0:ix1].copy()
+    ys = grid.ys[iy0:iy1].copy()
+    nx = len(grid.xs)
+    full = grid.points.reshape(len(grid.ys), nx, 2)
+    pts = np.ascontiguousarray(full[iy0:iy1, ix0:ix1].reshape(-1, 2))
+    for a in (xs, ys, pts):
+        a.flags.writeable = False
+    return Grid(xs, ys, pts)
 
 
 def _region_mask(region: Region | None, pts: np.ndarray) -> np.ndarray | None:
@@ -175,9 +356,12 @@ class SupportPlanner:
         self._request_frame = None
         self._request_plan: tuple | None = None  # (frame, plan) made by request()
         self._workspace = Workspace()
-        # The frame's field on the grid (its arrays are reused by the next plan: copy to keep).
+        self._factor: np.ndarray | None = None  # the frame's keep-clear factor per point
+        # The frame's field (its arrays are reused by the next plan: copy to keep), on the field
+        # grid, or on the rectangle of it that covers the supporters' regions when every one
+        # has a region with bounds (last_field.points, last_field.grid_shape).
         self.last_field: PassField | None = None
-        self.last_views: dict[int, np.ndarray] = {}  # robot id -> its field on the grid
+        self.last_views: dict[int, np.ndarray] = {}  # robot id -> its field on those points
 
     @classmethod
     def in_shared(cls, shared: dict, params: SupportParams | None = None) -> SupportPlanner:
@@ -205,8 +389,12 @@ class SupportPlanner:
         passer_id: int | None = None,
         regions: Mapping[int, Region] | None = None,
         pass_from=None,
+        keep_clear: Sequence[tuple] = (),
     ) -> dict[int, SupportChoice]:
         """{robot id: SupportChoice} for every supporter that is on the field.
+
+        keep_clear: (receiver id, (ax, ay), (bx, by)) pass lanes to stay off (announced passes);
+        a supporter that is the receiver itself ignores its own lane.
 
         kinds: None (all), a kind or alias ("any", "flat", "chip", "one_touch", ...), a list of
         them, or {robot id: any of those}. regions: {robot id: (x0, y0, x1, y1) | (cx, cy, r) |
@@ -222,12 +410,13 @@ class SupportPlanner:
             passer_id,
             None if regions is None else tuple(sorted((k, repr(v)) for k, v in regions.items())),
             None if pass_from is None else tuple(np.asarray(pass_from, float).tolist()),
+            tuple((int(r), *map(float, a), *map(float, b)) for r, a, b in keep_clear),
         )
         if cache is not None:
             entry = cache.get(PLAN_KEY)
             if entry is not None and entry.get("key") == key:
                 return entry["result"]
-        result = self._plan(world, ids, kinds, passer_id, regions or {}, pass_from)
+        result = self._plan(world, ids, kinds, passer_id, regions or {}, pass_from, keep_clear)
         if cache is not None:
             cache[PLAN_KEY] = {"key": key, "result": result}
         return result
@@ -240,6 +429,7 @@ class SupportPlanner:
         cache: dict | None = None,
         passer_id: int | None = None,
         region: Region | None = None,
+        keep_clear: Sequence[tuple] = (),
     ) -> SupportChoice | None:
         """This robot's choice, planned together with every robot that requested this frame or
         the last one (tactics that each know only their own robot). None if it is not on the
@@ -264,24 +454,41 @@ class SupportPlanner:
         kinds = {**self._last_requests, **self._requests}
         all_regions = {**self._last_regions, **self._regions}
         regions = {rid: all_regions[rid] for rid in kinds if rid in all_regions}
-        plan = self.plan(world, kinds, kinds, cache, passer_id, regions or None)
+        plan = self.plan(
+            world, kinds, kinds, cache, passer_id, regions or None, keep_clear=keep_clear
+        )
         self._request_plan = (frame, plan)
         return plan.get(robot_id)
 
     # ----- the work ---------------------------------------------------------------------------
 
-    def _plan(self, world, ids, kinds, passer_id, regions, pass_from) -> dict[int, SupportChoice]:
+    def _plan(
+        self, world, ids, kinds, passer_id, regions, pass_from, keep_clear=()
+    ) -> dict[int, SupportChoice]:
         p = self.params
-        grid = field_grid(world.field, p.field.resolution)
+        # Only the cells some supporter may take are evaluated: the part of the field grid
+        # that covers every supporter's region (the whole grid when one has none).
+        grid = _sub_grid(field_grid(world.field, p.field.resolution), ids, regions)
         pts = grid.points
         pf = world_pass_field(world, ids, passer_id, pts, p.field, pass_from, self._workspace)
         pf.grid_shape = grid.shape
         self.last_field = pf
         self.last_views = {}
+        if passer_id is None:
+            passer_id = nearest_to(world.ours, pf.ball)
+        factor = _clear_factor(world.field, pts, pf.ball, ids, keep_clear, p, np.empty(len(pts)))
+        self._factor = factor
+        # Our robots outside the plan: a smaller discount around where they stand.
+        mates = [
+            np.asarray(r.pos, float)
+            for r in world.ours
+            if r.robot_id not in ids and r.robot_id != passer_id and np.all(np.isfinite(r.pos))
+        ]
         chosen: dict[int, np.ndarray] = {}
         result: dict[int, SupportChoice] = {}
         cells: dict[int, tuple[int, float, bool]] = {}  # robot -> (cell, value, kept)
         kinds_at: dict[int, np.ndarray] = {}
+        unreachable: set[int] = set()
         out = np.empty(len(pts))
         best_k = np.empty(len(pts), np.int64)
         for rid in ids:
@@ -296,37 +503,56 @@ class SupportPlanner:
                     others.append(self._kept[other][0])
                 else:
                     others.append(np.asarray(world.our_robot(other).pos, float))
+            n_sup = len(others)
+            others_arr = np.ascontiguousarray(np.array(others + mates, float).reshape(-1, 2))
+            r_in = np.empty(len(others_arr))
+            r_out = np.empty(len(others_arr))
+            r_in[:n_sup], r_out[:n_sup] = p.discount_inner, p.discount_outer
+            r_in[n_sup:], r_out[n_sup:] = p.mate_inner, p.mate_outer
             mask = np.zeros(N_KINDS, np.bool_)
             mask[list(_kinds_for(kinds, rid))] = True
-            _supporter_view(
-                pts,
-                pf.score,
-                pf.t_pass,
-                mask,
-                float(robot.pos[0]),
-                float(robot.pos[1]),
-                p.prep_time,
-                p.move_acc,
-                p.move_speed,
-                np.ascontiguousarray(np.array(others, float).reshape(-1, 2)),
-                p.discount_inner,
-                p.discount_outer,
-                out,
-                best_k,
-            )
             region_ok = _region_mask(regions.get(rid), pts)
-            if region_ok is not None:
-                out *= region_ok
+            rx, ry = float(robot.pos[0]), float(robot.pos[1])
+            i_kept = _cell_of(grid, self._kept[rid][0]) if rid in self._kept else None
+            if i_kept is not None and np.hypot(*(pts[i_kept] - self._kept[rid][0])) > 0.75 * (
+                p.field.resolution * math.sqrt(2.0)
+            ):
+                i_kept = None  # the kept point is off the evaluated cells
+            reachable = True
+            for prep in (p.prep_time, math.inf):  # the second pass: nothing reachable in time
+                _supporter_view(
+                    pts,
+                    pf.score,
+                    factor,
+                    pf.t_pass,
+                    mask,
+                    rx,
+                    ry,
+                    prep,
+                    p.move_acc,
+                    p.move_speed,
+                    others_arr,
+                    r_in,
+                    r_out,
+                    out,
+                    best_k,
+                )
+                if region_ok is not None:
+                    out *= region_ok
+                # Best spots lie at the edge of a blocked lane or shot, where a centimetre of
+                # noise flips a cell to 0. A new spot is chosen on the worst value around it
+                # (robust); the kept one is worth the best value around it (the robot can
+                # adjust by a cell), so it is not dropped because its edge moved a little.
+                i_new, v_new, v_kept = _choose(
+                    out.reshape(grid.shape), p.robust_cells, -1 if i_kept is None else i_kept
+                )
+                if v_new > 0.0 or v_kept > 0.0 or prep == math.inf:
+                    break
+                reachable = False
+            if not reachable:
+                unreachable.add(rid)
             view = out.copy()
             self.last_views[rid] = view
-            # Best spots lie at the edge of a blocked lane or shot, where a centimetre of noise
-            # flips a cell to 0. A new spot is chosen on the worst value around it (robust);
-            # the kept one is worth the best value around it (the robot can adjust by a cell),
-            # so it is not dropped because its edge moved a little.
-            i_kept = _cell_of(grid, self._kept[rid][0]) if rid in self._kept else None
-            i_new, v_new, v_kept = _choose(
-                view.reshape(grid.shape), p.robust_cells, -1 if i_kept is None else i_kept
-            )
             keep = (
                 i_kept is not None
                 and v_kept > 0.0
@@ -339,12 +565,12 @@ class SupportPlanner:
                 point = self._kept[rid][0] if rid in self._kept else np.asarray(robot.pos, float)
                 self._kept.pop(rid, None)
                 chosen[rid] = np.asarray(point, float).copy()
-                result[rid] = SupportChoice(rid, chosen[rid], 0.0, "")
+                result[rid] = SupportChoice(rid, chosen[rid], 0.0, "", reachable=reachable)
                 continue
             kinds_at[rid] = best_k.copy()
             cells[rid] = (i, value, keep)
             chosen[rid] = pts[i].copy()
-        self._untangle(world, ids, cells, kinds_at, pf, kinds, regions)
+        self._untangle(world, ids, cells, kinds_at, pf, kinds, regions, unreachable)
         for rid in ids:
             if rid not in cells:
                 continue
@@ -353,23 +579,31 @@ class SupportPlanner:
             if k < 0:  # the cell itself is 0 where its neighbourhood is not: the best kind
                 mask = np.zeros(N_KINDS, np.bool_)
                 mask[list(_kinds_for(kinds, rid))] = True
-                k = int(np.argmax(np.where(mask, pf.score[i], -1.0)))
+                k = int(np.argmax(np.where(mask, pf.score[i] * factor[i], -1.0)))
             point = pts[i].copy()
             self._kept[rid] = (point, KINDS[k], float(world.t))
             result[rid] = SupportChoice(
-                rid, point, value, KINDS[k], float(pf.t_pass[i, k]), pf.aim[i].copy(), keep
+                rid,
+                point,
+                value,
+                KINDS[k],
+                float(pf.t_pass[i, k]),
+                pf.aim[i].copy(),
+                keep,
+                rid not in unreachable,
             )
         for rid in list(self._kept):  # forget robots that have not been planned for a while
             if float(world.t) - self._kept[rid][2] > p.memory:
                 del self._kept[rid]
         return {rid: result[rid] for rid in ids}
 
-    def _untangle(self, world, ids, cells, kinds_at, pf, kinds, regions) -> None:
+    def _untangle(self, world, ids, cells, kinds_at, pf, kinds, regions, unreachable) -> None:
         """Swap two new targets when that shortens the walk (crossing paths waste time): the
-        field's spots are shared, only who goes where changes. Kept targets stay."""
+        field's spots are shared, only who goes where changes. Kept targets stay, and so do
+        the targets of robots planned without the reach constraint."""
         p = self.params
         pts = pf.points
-        fresh = [r for r in ids if r in cells and not cells[r][2]]
+        fresh = [r for r in ids if r in cells and not cells[r][2] and r not in unreachable]
 
         def can_take(rid: int, i: int) -> int:
             """The best kind robot rid can receive at cell i (reach, kinds, region), or -1."""
@@ -380,8 +614,9 @@ class SupportPlanner:
             t = float(move_time(np.hypot(*(pts[i] - pos)), p.move_acc, p.move_speed))
             best, kb = 0.0, -1
             for k in _kinds_for(kinds, rid):
-                if pf.score[i, k] > best and t <= pf.t_pass[i, k] + p.prep_time:
-                    best, kb = pf.score[i, k], k
+                v = pf.score[i, k] * self._factor[i]
+                if v > best and t <= pf.t_pass[i, k] + p.prep_time:
+                    best, kb = v, k
             return kb
 
         for _ in range(len(fresh)):
@@ -446,8 +681,10 @@ def _choose(view, cells, kept):
 def _cell_of(grid, point) -> int:
     """Index of the grid cell nearest `point`."""
     xs, ys = grid.xs, grid.ys
-    dx = xs[1] - xs[0] if len(xs) > 1 else 1.0
-    dy = ys[1] - ys[0] if len(ys) > 1 else 1.0
-    ix = int(np.clip(round((float(point[0]) - xs[0]) / dx), 0, len(xs) - 1))
-    iy = int(np.clip(round((float(point[1]) - ys[0]) / dy), 0, len(ys) - 1))
-    return iy * len(xs) + ix
+    nx, ny = len(xs), len(ys)
+    x0, y0 = float(xs[0]), float(ys[0])
+    dx = float(xs[1]) - x0 if nx > 1 else 1.0
+    dy = float(ys[1]) - y0 if ny > 1 else 1.0
+    ix = min(max(round((float(point[0]) - x0) / dx), 0), nx - 1)
+    iy = min(max(round((float(point[1]) - y0) / dy), 0), ny - 1)
+    return int(iy * nx + ix)

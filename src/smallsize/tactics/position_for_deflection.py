@@ -1,20 +1,21 @@
 """position_for_deflection [region]: support, get open for a one-touch redirect.
 
-The support search of position_for_pass with the one-touch score (the seed paper's angular
-preference k(c): the pass-to-shot angle between 45 and 90 degrees is best). Without a region:
-in front of their defense area, where a redirect reaches the goal at once.
+A supporter on the paper's one-touch pass-and-shoot field, k(c) min(a, b) / t (the pass-to-shot
+angle between 45 and 90 degrees is best), placed by the team's `SupportPlanner` like
+position_for_pass (evaluation/pass_fields.py, evaluation/supporters.py). Without a region: in
+front of their defense area, where a redirect reaches the goal at once.
 """
 
 from __future__ import annotations
 
 from smallsize.strategy.play import TacticCall
 from smallsize.tactics.base import TacticContext
-from smallsize.tactics.position_for_pass import SupportTactic
+from smallsize.tactics.position_for_pass import PassSupportTactic
 
 __all__ = ["PositionForDeflection", "build"]
 
 
-class PositionForDeflection(SupportTactic):
+class PositionForDeflection(PassSupportTactic):
     name = "position_for_deflection"
     label = "position for deflection"
     kind = "one_touch"

@@ -106,12 +106,6 @@ def test_their_kickoff_keeps_us_in_our_half_and_out_of_the_circle():
             break
 
 
-@pytest.mark.xfail(
-    reason="known regression (session 3): a ball resting against the touch-line wall is pulled "
-    "along the wall instead of off it (skills/dribble.py pull mode follows the turning "
-    "ball-to-target direction) and the placement times out; passed before by luck of the path",
-    strict=False,
-)
 def test_our_ball_placement_succeeds():
     m = Match(first_kickoff=BLUE, placement="team")
     m.until(lambda o: o.referee.command == Cmd.NORMAL_START, 15, "kickoff")

@@ -35,6 +35,20 @@ from smallsize.world.state import RobotState
 __all__ = ["Dribble", "DribbleParams", "DribbleState"]
 
 
+def wall_escape(field, ball_xy, near: float, escape: float):
+    """A point `escape` m straight off the boundary wall(s) for a ball within `near` m of one,
+    else None (team frame; the walls are symmetric)."""
+    x, y = float(ball_xy[0]), float(ball_xy[1])
+    wx = field.half_length + field.boundary_width_goal_line
+    wy = field.half_width + field.boundary_width
+    nx = -math.copysign(1.0, x) if wx - abs(x) < near else 0.0
+    ny = -math.copysign(1.0, y) if wy - abs(y) < near else 0.0
+    if nx == 0.0 and ny == 0.0:
+        return None
+    n = np.array([nx, ny]) / math.hypot(nx, ny)
+    return np.array([x, y]) + n * escape
+
+
 class DribbleState(StrEnum):
     GRAB = "grab"
     CARRY = "carry"
@@ -49,6 +63,12 @@ S = DribbleState
 class DribbleParams:
     push_speed: float = 0.8  # m/s: braking from this does not lose the ball
     pull_speed: float = 0.35  # m/s: backing up, the dribbler alone holds the ball
+    # A ball this close to the boundary wall (m, centre to wall) is pulled straight off it
+    # first, to a point this far (m) from where it lies, at wall_pull_speed.
+    wall_near: float = 0.2
+    wall_escape: float = 0.35
+    wall_pull_speed: float = 0.15
+    pull_slack: float = 0.05  # m the ball may trail the face while pulled before it counts lost
     tolerance: float = 0.05  # m, ball centre to destination that counts as arrived
     leave: float = 0.1  # m, an arrived ball pushed further than this is carried again
     settle_speed: float = 0.15  # m/s, the ball is still enough
@@ -125,6 +145,9 @@ class Dribble(Skill):
             elif to_dest < p.tolerance and ball.speed < p.settle_speed:
                 self.go(S.ARRIVED, "ball already there", t)
         elif self.state == S.CARRY:
+            if self.mode == "pull":
+                # Backing off, the ball trails the face by a little: not lost yet.
+                face = on_face(robot, ball.pos, slack=p.pull_slack)
             if not face:
                 self.go(S.GRAB, "ball lost", t)
             elif to_dest < p.tolerance and ball.speed < p.settle_speed:
@@ -166,7 +189,14 @@ class Dribble(Skill):
         if self.state == S.GRAB and self.grab.state != ApproachState.CONTROL:
             self.mode = self.choose_mode(ctx, robot, ball, dest, allow_areas)
         self._decide(ctx, robot, ball, dest, allow_areas)
-        to_dest = dest - ball.pos
+        # A ball at the wall is first pulled straight off it, slowly: pulled toward a
+        # destination along the wall, it slid along the wall away from the robot's face.
+        carry_to, at_wall = dest, False
+        if self.mode == "pull":
+            off = wall_escape(ctx.field, ball.pos, p.wall_near, p.wall_escape)
+            if off is not None:
+                carry_to, at_wall = off, True
+        to_dest = carry_to - ball.pos
         if self.direction is None or float(np.hypot(*to_dest)) > p.freeze:
             u = unit(to_dest)
             if np.any(u):
@@ -205,8 +235,10 @@ class Dribble(Skill):
                 **common,
             )
         # CARRY: the robot centre where it will be when the ball is at the destination.
-        target = dest - facing * TOUCH
+        target = carry_to - facing * TOUCH
         speed = p.push_speed if self.mode == "push" else p.pull_speed
+        if at_wall:
+            speed = p.wall_pull_speed
         return make_intent(
             legal(target), aim, dribbler_rpm=rpm, max_speed=speed, label=f"{label}: carry", **common
         )

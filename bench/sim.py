@@ -21,39 +21,18 @@ import _common
 import numpy as np
 
 from smallsize.geom import FieldGeometry
+from smallsize.sim.random_drive import random_command_pool
 from smallsize.sim.simulator import Simulator
-from smallsize.sim.truth import BLUE, YELLOW
+from smallsize.sim.truth import BLUE
 from smallsize.world.command import RobotCommand
 
 G = 9.81
 
 
-def _random_commands(rng: np.random.Generator, n: int, count: int) -> list[dict]:
-    """A pool of command sets: drive, turn, dribble, and arm the kicker now and then."""
-    pool = []
-    for _ in range(count):
-        frame = {}
-        for team in (BLUE, YELLOW):
-            frame[team] = [
-                RobotCommand(
-                    i,
-                    forward=float(rng.uniform(-2, 2)),
-                    left=float(rng.uniform(-2, 2)),
-                    angular=float(rng.uniform(-4, 4)),
-                    kick_speed=float(rng.uniform(2, 6)) if rng.random() < 0.3 else 0.0,
-                    kick_angle_deg=45.0 if rng.random() < 0.2 else 0.0,
-                    dribbler_rpm=3000.0 if rng.random() < 0.5 else 0.0,
-                )
-                for i in range(n)
-            ]
-        pool.append(frame)
-    return pool
-
-
 def rtf(field: FieldGeometry, n: int, seconds: float, seed: int = 1) -> dict[str, float]:
     sim = Simulator(field, blue=n, yellow=n, seed=seed, realism="realistic")
     rng = np.random.default_rng(seed)
-    pool = _random_commands(rng, n, 40)
+    pool = random_command_pool(rng, n, 40)
     hold = 20  # frames each command set is held (a third of a second)
     for k in range(60):  # warm-up
         sim.step(pool[(k // hold) % len(pool)])

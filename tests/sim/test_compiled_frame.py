@@ -11,6 +11,7 @@ import pytest
 from smallsize.geom import FieldGeometry
 from smallsize.sim import ball_kernels as bk
 from smallsize.sim.mj_native import MJ_STEP
+from smallsize.sim.random_drive import random_command_pool
 from smallsize.sim.simulator import Simulator, StepResult
 from smallsize.sim.truth import BLUE, YELLOW, SimTruth, frozen_record
 from smallsize.sim.world import BALL_FILTER, HULL_FILTER
@@ -19,30 +20,12 @@ from smallsize.world.command import RobotCommand
 native = pytest.mark.skipif(MJ_STEP == 0, reason="MuJoCo's library was not found")
 
 
-def _commands(rng: np.random.Generator, n: int) -> dict:
-    return {
-        team: [
-            RobotCommand(
-                i,
-                forward=float(rng.uniform(-2, 2)),
-                left=float(rng.uniform(-2, 2)),
-                angular=float(rng.uniform(-4, 4)),
-                kick_speed=float(rng.uniform(2, 6)) if rng.random() < 0.3 else 0.0,
-                kick_angle_deg=45.0 if rng.random() < 0.2 else 0.0,
-                dribbler_rpm=3000.0 if rng.random() < 0.5 else 0.0,
-            )
-            for i in range(n)
-        ]
-        for team in (BLUE, YELLOW)
-    }
-
-
 def _run(compiled: bool, frames: int, n: int = 6) -> list[str]:
     sim = Simulator(FieldGeometry.division_b(), blue=n, yellow=n, seed=3, realism="realistic")
     sim.physics.native = compiled
     sim.teleport_robot(YELLOW, n - 1, (0.0, 0.0), present=False)  # one robot off the field
     rng = np.random.default_rng(3)
-    pool = [_commands(rng, n) for _ in range(12)]
+    pool = random_command_pool(rng, n, 12)
     out = []
     for k in range(frames):
         r = sim.step(pool[(k // 20) % len(pool)])

@@ -6,9 +6,9 @@ import pytest
 
 from smallsize.geom import FieldGeometry
 from smallsize.sim import referee as referee_mod
+from smallsize.sim.random_drive import random_command_pool
 from smallsize.sim.simulator import Simulator
 from smallsize.sim.truth import BLUE, YELLOW
-from smallsize.world.command import RobotCommand
 
 
 class _Plain:
@@ -22,36 +22,13 @@ class _Plain:
         return self.det.check(truth, ctx)
 
 
-def _commands(rng, n, count):
-    pool = []
-    for _ in range(count):
-        pool.append(
-            {
-                team: [
-                    RobotCommand(
-                        i,
-                        forward=float(rng.uniform(-2, 2)),
-                        left=float(rng.uniform(-2, 2)),
-                        angular=float(rng.uniform(-4, 4)),
-                        kick_speed=float(rng.uniform(2, 7)) if rng.random() < 0.3 else 0.0,
-                        kick_angle_deg=45.0 if rng.random() < 0.2 else 0.0,
-                        dribbler_rpm=3000.0 if rng.random() < 0.5 else 0.0,
-                    )
-                    for i in range(n)
-                ]
-                for team in (BLUE, YELLOW)
-            }
-        )
-    return pool
-
-
 @pytest.mark.parametrize("division,n,seed", [("B", 6, 11), ("A", 11, 12)])
 def test_fast_path_matches_plain_detectors(division, n, seed):
     field = FieldGeometry.division_b() if division == "B" else FieldGeometry.division_a()
     fast = Simulator(field, blue=n, yellow=n, seed=seed, realism="realistic")
     plain = Simulator(field, blue=n, yellow=n, seed=seed, realism="realistic")
     plain.referee._detectors = [_Plain(d) for d in plain.referee._detectors]
-    pool = _commands(np.random.default_rng(seed), n, 30)
+    pool = random_command_pool(np.random.default_rng(seed), n, 30, max_kick=7.0)
     kinds = set()
     for k in range(2400):
         cmds = pool[(k // 20) % len(pool)]

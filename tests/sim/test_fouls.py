@@ -500,3 +500,28 @@ def test_no_double_touch_after_a_free_kick_that_timed_out_untouched():
         w.step(touches=[w.touch(BLUE, 2)])
         w.run(0.2)
     assert GameEvent.ATTACKER_DOUBLE_TOUCHED_BALL not in w.event_types()
+
+
+def test_a_referee_teleport_in_stop_restarts_the_grace_for_the_new_spot():
+    # The referee puts the ball back on its spot late in STOP, next to a robot: the robot gets
+    # STOP's grace from then on to clear it, as from the start of STOP.
+    w = playing_world(placement="auto", prepare_time_s=8.0)
+    spot = (2.0, A.half_width - 0.2)
+    w.place_ball(*spot)
+    w.kick(YELLOW, 2, (0.0, 2.0, 0.0))
+    w.run_until(lambda u: u.message.command == Ref.STOP, 2.0)
+    w.run(0.1)
+    assert w.teleports and w.teleports[-1] == pytest.approx(spot)
+    w.run(1.5)
+    w.place_ball(spot[0] + 0.8, spot[1])  # knocked off the spot
+    w.bot(BLUE, 2).pos[:] = (spot[0] - 0.3, spot[1])  # 0.8+ m from the ball, 0.3 m from the spot
+    n = len(w.teleports)
+    w.run_until(lambda u: u.ball_teleport is not None, 1.0)
+    assert len(w.teleports) == n + 1
+    t_back = w.t
+    w.run(1.9)
+    assert not w.events_of(GameEvent.DEFENDER_TOO_CLOSE_TO_KICK_POINT)
+    w.run(0.3)
+    evs = w.events_of(GameEvent.DEFENDER_TOO_CLOSE_TO_KICK_POINT)
+    assert len(evs) == 1 and evs[0].defender_too_close_to_kick_point.by_bot == 2
+    assert w.t - t_back >= 2.0

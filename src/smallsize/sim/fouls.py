@@ -114,7 +114,7 @@ class FoulContext:
     division: str  # "A" or "B"
     command: int  # Referee.Command
     command_t: float  # when the current command was issued
-    stop_t: float | None  # when the current STOP began; None unless the command is STOP
+    stop_t: float | None  # when STOP (or its last ball teleport) began; None unless STOP
     stoppage: int  # increments each time the game stops
     playing: bool  # NORMAL_START, FORCE_START or DIRECT_FREE_*: robots may play the ball
     ball_in_play: bool  # the restart is over: the ball is in play

@@ -72,7 +72,10 @@ Stoppages and placement (ssl-rules §3)
   is needed (and repeated every 0.5 s while the ball is not within tolerance of the target). For
   kick-offs and penalties the referee always places, on the PREPARE_* frame (repeated every 0.5 s
   while the ball is more than 0.05 m from the spot).
-- The teleported ball may land on a robot standing at the spot; nothing moves robots away.
+- The teleported ball may land on a robot standing at the spot; nothing moves robots away, but
+  a teleport in STOP restarts STOP's grace: the robots get `stop_grace_s` to clear the new spot
+  before the STOP distance and speed fouls are judged again (a human referee placing the ball
+  gives the robots that time too).
 - Team placement: after `prepare_time_s` of STOP, BALL_PLACEMENT_<placer> with
   designated_position (mm) and 30 s (+10 s per BOT_INTERFERED_PLACEMENT). Success: ball speed <
   `stationary_speed`, ball within 0.15 m of the target, every placer robot >= 0.05 m from the ball
@@ -1450,6 +1453,8 @@ class AutoReferee:
     def _teleport_ball(self, spot: Point) -> None:
         self._teleport = (float(spot[0]), float(spot[1]))
         self._last_teleport_t = self._t
+        if self._stop_t is not None:
+            self._stop_t = self._t  # the robots get STOP's grace to clear the new spot
 
     def _ball_xy(self) -> Point:
         if self._teleport is not None:

@@ -109,6 +109,23 @@ def test_a_ball_hidden_next_to_a_robot_moves_with_it_marked_not_visible():
     assert b.visible and b.pos[0] == pytest.approx(x, abs=0.01)
 
 
+def test_an_attached_ball_seen_elsewhere_is_the_ball_there():
+    """The referee moves the ball (a teleport, a human placing it) from beside a robot: the
+    attach hypothesis (hidden by the robot, moving with it) must yield to the ball seen at its
+    new place. A ghost carried away by a robot was our ball for 3 s at their kick-off, and our
+    team went for it while the real ball still lay at the centre."""
+    per = Perception(BLUE)
+    for k in range(30):
+        per.process(packet(0, k * FRAME, balls=[(0.66, 0.11)], blue=[(3, 0.66, 0.0, 0.0)]))
+    for k in range(30, 90):  # the ball is now at the centre; robot 3 drives off at 0.5 m/s
+        t = k * FRAME
+        x = 0.66 - 0.5 * (t - 30 * FRAME)
+        per.process(packet(0, t, balls=[(0.0, 0.0)], blue=[(3, x, 0.0, 0.0)]))
+        if k >= 45:  # a quarter of a second later
+            b = per.world_at_capture().ball
+            assert b.visible and np.allclose(b.pos[:2], (0.0, 0.0), atol=0.01), (k, b.pos)
+
+
 def test_a_ball_lost_in_the_open_keeps_rolling_then_rests_not_visible():
     per = Perception(BLUE)
     for k in range(40):

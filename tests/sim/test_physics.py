@@ -164,6 +164,29 @@ def test_kick_on_a_moving_ball_adds_to_the_contact(physics_sim):
     assert 3.0 < vx < 4.0 + 1.5
 
 
+@pytest.mark.parametrize("gap", [0.0, 0.010, 0.018, 0.022, 0.026])
+def test_a_kicker_fires_once_then_recharges(physics_sim, gap):
+    """A kick order held for several frames (the team sees its kick only after the vision
+    latency) kicks once: the kicker recharges for the spec's kick_recharge_s. Without that, a
+    face reaching the ball late in a frame fired again the next frame on the ball leaving it
+    and doubled its speed (7 m/s from a 3.2 m/s order at gaps 0.018 and 0.026)."""
+    sim = physics_sim()
+    recharge = RobotSpec().kick_recharge_s
+    _ball_in_front(sim, gap=gap)
+    kicks, top = [], 0.0
+    for _ in range(int(recharge / sim.frame_dt) - 3):
+        out = sim.step({BLUE: [RobotCommand(0, forward=0.5, kick_speed=3.2)]})
+        kicks += [t for t in out.truth.touches if t.kind is TouchKind.KICK]
+        top = max(top, float(np.hypot(*out.truth.ball_vel[:2])))
+    assert len(kicks) == 1
+    assert top < 3.2 + 1.0  # the kick plus the push of a face moving at 0.5 m/s
+    while sim.t < kicks[0].t + recharge:
+        sim.step({BLUE: [RobotCommand(0)]})
+    _ball_in_front(sim)  # recharged: the next order kicks again
+    out = sim.step({BLUE: [RobotCommand(0, kick_speed=3.2)]})
+    assert any(t.kind is TouchKind.KICK for t in out.truth.touches)
+
+
 def test_same_seed_same_commands_same_run(physics_sim):
     def run():
         sim = physics_sim(blue=3, yellow=3, realism="realistic", seed=7)

@@ -955,7 +955,10 @@ class BallTracker:
         self.tracks = keep
         p = self.primary
         flying = self._flying()
-        if p is None or (t - p.last_seen > cfg.switch_after and not flying and self.attach is None):
+        # An unseen primary gives way to a confirmed ball seen now, also when it is thought hidden
+        # by a robot (attached): a ball seen elsewhere says it was moved (a referee placing it),
+        # not hidden; the attach guess would carry a ghost away with that robot.
+        if p is None or (t - p.last_seen > cfg.switch_after and not flying):
             best = None
             for tr in self.tracks:
                 if tr is p or tr.hits < cfg.confirm_hits or t - tr.last_seen > cfg.visible_timeout:

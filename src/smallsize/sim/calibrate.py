@@ -232,6 +232,8 @@ def simulate_redirects(
             failed += 1
         else:
             samples.append(sample)
+        for _f in range(math.ceil(spec.kick_recharge_s / sim.frame_dt)):
+            sim.step(idle)  # the kicker recharges before the next redirect
     return samples, failed
 
 

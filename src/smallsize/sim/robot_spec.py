@@ -25,6 +25,10 @@ class RobotSpec:
     max_kick_speed: float = 6.5  # flat kick, m/s
     max_chip_speed: float = 3.0  # chip kick (3D speed), m/s
     default_chip_angle_deg: float = 45.0
+    # A kicker fires at most once in this time: its capacitors recharge (real ones take a
+    # second or more). Without it a kick order still in effect the next frame fired again on
+    # the ball leaving the face and doubled its speed.
+    kick_recharge_s: float = 0.5
     dribbler_width: float = 0.07
     # Largest pull the dribbler exerts on the ball; past it a hard turn loses the ball.
     dribbler_max_force: float = 0.2  # N: ~4 m/s^2 on the ball, so fast turns lose it
@@ -42,3 +46,5 @@ class RobotSpec:
         for name in ("radius", "height", "mass", "max_speed", "acc_forward", "acc_sideways"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"RobotSpec.{name} must be positive")
+        if not self.kick_recharge_s >= 0.0:
+            raise ValueError("RobotSpec.kick_recharge_s must be >= 0")

@@ -31,7 +31,7 @@ from smallsize.sim.radio import COMMAND_TIMEOUT, RadioLink
 from smallsize.sim.realism import Realism, realism_preset
 from smallsize.sim.referee import AutoReferee, RefereeConfig
 from smallsize.sim.robot_spec import RobotSpec
-from smallsize.sim.truth import BLUE, YELLOW, SimTruth, frozen_record
+from smallsize.sim.truth import BLUE, YELLOW, SimTruth, TouchKind, frozen_record
 from smallsize.sim.vision import VisionEmulator
 from smallsize.sim.world import BALL_MASS, BALL_RADIUS, compile_world, team_slots
 from smallsize.world.command import RobotCommand
@@ -133,6 +133,8 @@ class Simulator:
         self._drib_min_rpm = np.array([s.spec.dribbler_min_rpm for s in self.slots])
         self._max_kick = np.array([s.spec.max_kick_speed for s in self.slots], float)
         self._max_chip = np.array([s.spec.max_chip_speed for s in self.slots], float)
+        self._kick_recharge = np.array([s.spec.kick_recharge_s for s in self.slots], float)
+        self._kick_ready_t = np.zeros(len(self.slots))  # a kicker fires again from this time
         self.frame = 0
         self.t = 0.0
         self.rejected_commands = 0
@@ -219,8 +221,9 @@ class Simulator:
     def step(self, commands: Mapping[int, Iterable[RobotCommand]] | None = None) -> StepResult:
         """Advance one vision frame with these commands; return what the frame produced."""
         slots, rows = self._pack_commands(commands)
+        max_kick, max_chip = self._kick_limits()
         if self.physics.native:
-            touches, crashes, dribbling = self._compiled_frame(slots, rows)
+            touches, crashes, dribbling = self._compiled_frame(slots, rows, max_kick, max_chip)
         else:
             self.radio.send(self.t, slots, rows)
             active, _ = self.radio.deliver(self.t)
@@ -229,8 +232,8 @@ class Simulator:
                 active,
                 self.present,
                 self._drib_min_rpm,
-                self._max_kick,
-                self._max_chip,
+                max_kick,
+                max_chip,
                 heading,
                 vel,
                 omega,
@@ -242,6 +245,7 @@ class Simulator:
             touches, crashes, dribbling = self.physics.step_frame(
                 targets, dribbler, kick_speed, kick_angle
             )
+        self._note_kicks(touches)
         self.frame += 1
         self.t = self.frame * self.frame_dt
         truth = self._make_truth(touches, crashes, dribbling)
@@ -268,7 +272,21 @@ class Simulator:
         packets = self.vision.frame(self.t, truth.ball_pos, True, team, rid, xy, heading)
         return frozen_record(StepResult, self.t, packets, ref_msg, events, truth)
 
-    def _compiled_frame(self, slots: np.ndarray, rows: np.ndarray):
+    def _kick_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """The flat and chip speed limits this frame: 0 for a kicker still recharging (a kick
+        order then does nothing)."""
+        recharging = self._kick_ready_t > self.t
+        if not recharging.any():
+            return self._max_kick, self._max_chip
+        return np.where(recharging, 0.0, self._max_kick), np.where(recharging, 0.0, self._max_chip)
+
+    def _note_kicks(self, touches) -> None:
+        for touch in touches:
+            if touch.kind in (TouchKind.KICK, TouchKind.CHIP):
+                i = self._index[(touch.team, touch.robot_id)]
+                self._kick_ready_t[i] = self.t + self._kick_recharge[i]
+
+    def _compiled_frame(self, slots: np.ndarray, rows: np.ndarray, max_kick, max_chip):
         """The radio, the firmware and the physics of one frame in one compiled call
         (frame_kernel.sim_frame): the same kernels, in the same order, as the Python path."""
         radio, ph = self.radio, self.physics
@@ -291,8 +309,8 @@ class Simulator:
             radio._heard,
             COMMAND_TIMEOUT,
             self._drib_min_rpm,
-            self._max_kick,
-            self._max_chip,
+            max_kick,
+            max_chip,
             self._setpoint,
             self._limits,
             ph._ctrl,

@@ -58,7 +58,14 @@ def test_goal_after_a_flat_pass_in_their_half():
     assert s["score"]["blue"] == 1
     assert s["goals"][0]["situation"] == "offense shot"
     assert s["goals"][0]["kind"] == "flat pass"
-    assert s["passes"]["blue"] == {"tried": 1, "completed": 1}
+    assert s["passes"]["blue"] == {
+        "tried": 1,
+        "completed": 1,
+        "chip_tried": 0,
+        "chip_completed": 0,
+        "restart_tried": 0,
+        "restart_completed": 0,
+    }
 
 
 def test_chip_pass_from_a_corner_kick():
@@ -73,8 +80,33 @@ def test_chip_pass_from_a_corner_kick():
     f.frame(ball=(3.5, 0.5), touches=[(BLUE, 4, TouchKind.CONTACT)])
     f.frame(ball=(3.5, 0.5), vel=(4.0, 0.0), touches=[(BLUE, 4, TouchKind.KICK)])
     f.frame(ball=(4.6, 0.3), events=[goal_event(BLUE)])
-    goal = f.rec.summary()["goals"][0]
+    s = f.rec.summary()
+    goal = s["goals"][0]
     assert (goal["situation"], goal["kind"]) == ("corner kick", "chip pass")
+    # The corner's chip is a chip pass and a restart pass, completed; the shot is no pass.
+    passes = s["passes"]["blue"]
+    assert passes["tried"] == passes["completed"] == 1
+    assert passes["chip_tried"] == passes["chip_completed"] == 1
+    assert passes["restart_tried"] == passes["restart_completed"] == 1
+    assert "chips 1 of 1, at restarts 1 of 1" in format_summary(s)
+
+
+def test_an_open_play_flat_pass_cut_out_is_neither_chip_nor_restart():
+    f = Frames()
+    f.frame(ball=(4.3, 2.8), command=Cmd.DIRECT_FREE_BLUE)
+    f.frame(
+        ball=(4.3, 2.8),
+        vel=(0, -1.0),
+        touches=[(BLUE, 3, TouchKind.KICK)],
+        command=Cmd.DIRECT_FREE_BLUE,
+    )
+    f.frame(ball=(4.3, 2.0), touches=[(BLUE, 4, TouchKind.CONTACT)])
+    f.frame(ball=(4.3, 2.0), vel=(-2.0, 0.0), touches=[(BLUE, 4, TouchKind.KICK)])  # open play
+    f.frame(ball=(3.0, 2.0), touches=[(YELLOW, 1, TouchKind.CONTACT)])
+    p = f.rec.summary()["passes"]["blue"]
+    assert (p["tried"], p["completed"]) == (2, 1)
+    assert (p["restart_tried"], p["restart_completed"]) == (1, 1)
+    assert (p["chip_tried"], p["chip_completed"]) == (0, 0)
 
 
 def test_interception_and_direct_shot_and_fouls():

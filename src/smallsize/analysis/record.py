@@ -16,7 +16,8 @@ Definitions (vision frame, teams by colour):
   took a ball the opponent had kicked, "defense shot" when it began in its own half, and
   "offense shot" otherwise. Kick-offs count as "offense shot".
 - A *pass* is one of a team's kicks that is not aimed at the opponent goal; it is completed when
-  the next robot to touch the ball is a teammate.
+  the next robot to touch the ball is a teammate. Passes are also counted by kind (chip: a
+  CHIP touch) and by moment (restart: the kick that takes the team's free kick or penalty).
 - *Possession*: the share of in-play time each team touched the ball last.
 """
 
@@ -109,6 +110,7 @@ class MatchRecorder:
     _possession: _Possession | None = None
     _last_t: float | None = None
     _open_pass: Touch | None = None
+    _open_pass_keys: tuple[str, ...] = ()  # the extra counters the open pass counts in
     _blue_positive: bool = False
 
     def add(self, truth, referee, events=()) -> None:
@@ -150,11 +152,18 @@ class MatchRecorder:
             passer = self._open_pass
             if touch.team == passer.team:
                 self.passes[passer.team]["completed"] += 1
+                for key in self._open_pass_keys:
+                    self.passes[passer.team][f"{key}_completed"] += 1
             self._open_pass = None
         kicked = touch.kind in (TouchKind.KICK, TouchKind.CHIP)
         if kicked and not self._aimed_at_goal(touch):
+            keys = ("chip",) if touch.kind is TouchKind.CHIP else ()
+            if self._restart is not None and self._restart[1] == touch.team:
+                keys += ("restart",)  # the restart's kick (its possession has not begun)
             self.passes[touch.team]["tried"] += 1
-            self._open_pass = touch
+            for key in keys:
+                self.passes[touch.team][f"{key}_tried"] += 1
+            self._open_pass, self._open_pass_keys = touch, keys
         if self._possession is None or self._possession.team != touch.team:
             self._possession = _Possession(touch.team, self._situation_of_new(touch, last))
         elif (
@@ -260,7 +269,17 @@ class MatchRecorder:
             ],
             "goals_by_situation": table,
             "passes": {
-                names[tm]: {"tried": c["tried"], "completed": c["completed"]}
+                names[tm]: {
+                    k: c[k]
+                    for k in (
+                        "tried",
+                        "completed",
+                        "chip_tried",
+                        "chip_completed",
+                        "restart_tried",
+                        "restart_completed",
+                    )
+                }
                 for tm, c in self.passes.items()
             },
             "possession": {
@@ -283,7 +302,11 @@ def format_summary(summary: dict) -> str:
             lines.append(f"  {situation:<14}" + "".join(f"{kinds[k]:>13}" for k in KINDS))
     for team, p in summary["passes"].items():
         rate = f" ({100 * p['completed'] / p['tried']:.0f} %)" if p["tried"] else ""
-        lines.append(f"passes {team}: {p['completed']} of {p['tried']} completed{rate}")
+        lines.append(
+            f"passes {team}: {p['completed']} of {p['tried']} completed{rate}"
+            f" (chips {p.get('chip_completed', 0)} of {p.get('chip_tried', 0)},"
+            f" at restarts {p.get('restart_completed', 0)} of {p.get('restart_tried', 0)})"
+        )
     lines.append(
         "possession: " + "  ".join(f"{k} {100 * v:.0f} %" for k, v in summary["possession"].items())
     )

@@ -412,7 +412,7 @@ def main(argv: list[str]) -> dict[str, Any]:
     ws = Workspace()
     with _common.one_core() as cpu:
         planner.plan(base_world, SUPPORTERS)  # compile / load the kernels
-        frame_ms, frame_cpu_ms, base_ms = [], [], []
+        frame_ms, frame_cpu_ms, base_ms, base_cpu_ms = [], [], [], []
         for k in range(1, args.frames + 1):
             w = _jitter(base_world, rng, k)
             t0, c0 = time.perf_counter(), time.thread_time()
@@ -420,9 +420,10 @@ def main(argv: list[str]) -> dict[str, Any]:
             frame_ms.append((time.perf_counter() - t0) * 1e3)
             frame_cpu_ms.append((time.thread_time() - c0) * 1e3)
             if k % 4 == 0:
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.thread_time()
                 world_pass_field(w, SUPPORTERS, None, grid.points, params, None, ws)
                 base_ms.append((time.perf_counter() - t0) * 1e3)
+                base_cpu_ms.append((time.thread_time() - c0) * 1e3)
         # The naive loop on a subset, checked against the kernel on the same points.
         sub = grid.points[:: args.naive_every]
         skip = {5, *SUPPORTERS}
@@ -442,6 +443,7 @@ def main(argv: list[str]) -> dict[str, Any]:
         "pass_field_ms_div_a_min": round(float(np.min(frame_ms)), 3),
         "pass_field_cpu_ms_div_a": round(float(np.median(frame_cpu_ms)), 3),
         "base_field_ms": round(float(np.median(base_ms)), 3),
+        "base_field_cpu_ms": round(float(np.median(base_cpu_ms)), 3),
         "naive_ms_full_grid": round(naive_full_ms, 1),
         "naive_ratio": round(naive_full_ms / med, 1),
         "naive_points": len(sub),

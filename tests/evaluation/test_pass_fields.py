@@ -6,6 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from smallsize.evaluation import pass_fields as pf_mod
 from smallsize.evaluation.free_angle import free_angle_widths
 from smallsize.evaluation.pass_fields import (
     KINDS,
@@ -246,6 +247,64 @@ def test_goal_free_angles_match_the_shooting_free_angle():
         ref = free_angle_widths(pts, a, b, obs, 0.09, (-1.0, 0.0))
         ours = goal_free_angles(pts, a, b, obs, 0.09, (-1.0, 0.0))
         assert ours == pytest.approx(ref, abs=1e-9)
+
+
+def _exact_shot_masks(pts, seg, fo, fr):
+    """The obstacles that may cut each point's cone to the segment, in float64 (the four
+    conditions `_free_gap` tests exactly), as a (points, obstacles) bool array."""
+    ax, ay, ux, uy, vx, vy, y_a, y_b = seg
+    pu, pv = pts @ (ux, uy), pts @ (vx, vy)
+    h = ((ax - pts[:, 0]) * ux + (ay - pts[:, 1]) * uy)[:, None]
+    y0, y1 = (y_a - pv)[:, None], (y_b - pv)[:, None]
+    ox, oy = fo[None, :, 0] - pu[:, None], fo[None, :, 1] - pv[:, None]
+    n0, n1 = np.sqrt(h * h + y0 * y0), np.sqrt(h * h + y1 * y1)
+    return (
+        (ox + fr > 0.0)
+        & (ox - fr < h)
+        & (h * oy - y1 * ox <= fr * n1)
+        & (y0 * ox - h * oy <= fr * n0)
+    )
+
+
+def test_float32_shot_masks_flag_every_obstacle_the_exact_test_takes():
+    # The masks are a float32 prefilter: flagging too many only costs time, too few would
+    # lose a shadow. Obstacles on the cone's edges (tangent to the rays to the posts) and on
+    # the goal line are where rounding decides.
+    rng = np.random.default_rng(11)
+    a, b = F.goal_posts(False)
+    seg = pf_mod._segment_frame(a, b, (-1.0, 0.0))
+    pts = np.vstack([rng.uniform((-6, -4.5), (6, 4.5), (3000, 2)), field_grid(F, 0.1).points])
+    for _ in range(20):
+        obs = rng.uniform((-6, -4.5), (6.2, 4.5), (30, 2))
+        # Tangent to the ray from a point to a post, on either side, and on the goal line.
+        p = pts[rng.integers(len(pts), size=20)]
+        post = np.where(rng.random((20, 1)) < 0.5, a, b)
+        ray = (post - p) / np.linalg.norm(post - p, axis=1)[:, None]
+        normal = np.column_stack([-ray[:, 1], ray[:, 0]]) * rng.choice((-1.0, 1.0), (20, 1))
+        along = rng.uniform(0.2, 0.9, (20, 1)) * np.linalg.norm(post - p, axis=1)[:, None]
+        obs[:20] = p + along * ray + 0.09 * normal
+        obs[20:25, 0] = 6.0 + rng.choice((-0.09, 0.09), 5)
+        fo = np.ascontiguousarray(obs @ np.array([[seg[2], seg[4]], [seg[3], seg[5]]]))
+        fr = np.full(len(obs), 0.09)
+        mask = np.empty(len(pts), np.int64)
+        pf_mod._shot_masks(pts, *seg, fo, fr, mask)
+        bits = (mask[:, None] >> np.arange(len(obs))) & 1
+        exact = _exact_shot_masks(pts, seg, fo, fr)
+        assert not np.any(exact & (bits == 0))
+
+
+def test_nearest_to_takes_the_closest_within_reach_the_last_on_a_tie():
+    def robot(rid, x, y):
+        return RobotState(rid, np.array([x, y]), 0.0, np.zeros(2), 0.0)
+
+    ball = np.array([0.0, 0.0])
+    assert pf_mod.nearest_to((), ball) is None
+    assert pf_mod.nearest_to((robot(1, 0.6, 0.0),), ball) is None
+    assert pf_mod.nearest_to((robot(1, 0.5, 0.0),), ball) == 1  # within is inclusive
+    robots = (robot(1, 0.3, 0.0), robot(2, float("nan"), 0.0), robot(3, 0.0, 0.2))
+    assert pf_mod.nearest_to(robots, ball) == 3
+    tie = (robot(4, 0.0, -0.2), robot(5, 0.2, 0.0), robot(6, 0.3, 0.3))
+    assert pf_mod.nearest_to(tie, ball) == 5
 
 
 def test_sampled_points_give_the_grid_values():

@@ -248,14 +248,14 @@ def k_angle(c, params: PassFieldParams = PassFieldParams()):
 
 
 @numba.njit(cache=True, inline="always")
-def _reach(t, react, acc, vmax):
-    """Distance covered from rest in t after a reaction delay (accelerate, then cruise)."""
+def _reach(t, react, acc, vmax, t_acc):
+    """Distance covered from rest in t after a reaction delay (accelerate, then cruise);
+    t_acc = vmax / acc, worked out once by the caller."""
     te = t - react
     if te <= 0.0:
         return 0.0
     if acc <= 0.0:
         return vmax * te
-    t_acc = vmax / acc
     if te <= t_acc:
         return 0.5 * acc * te * te
     return vmax * te - 0.5 * vmax * t_acc
@@ -302,39 +302,54 @@ def _low_bit(bits):
     return _DEBRUIJN[((low * _DEBRUIJN_MUL) >> 58) & 63], bits ^ low
 
 
+# The shot masks only select the obstacles that `_free_gap` then tests again exactly (the same
+# four conditions, in float64), so they may flag too many but never too few: they are worked
+# out in float32 (twice the lanes per vector op) with the radii grown by this much, far more
+# than float32 rounding can move a condition at field sizes (~1e-6 m at 10 m).
+_MASK_SLACK = 1e-3  # m
+
+
 @numba.njit(cache=True)
 def _shot_masks(pts, ax, ay, ux, uy, vx, vy, y_a, y_b, fo, fr, mask):
     """mask[i]: bit j set where obstacle j may cut the cone from pts[i] to the segment.
 
-    Branch-free and obstacle-major so the compiler vectorizes it over the points; the exact
-    shadows are then computed only for the flagged obstacles.
+    Branch-free and obstacle-major so the compiler vectorizes it over the points (float32: a
+    superset of the exact selection, see _MASK_SLACK); the exact shadows are then computed
+    only for the flagged obstacles.
     """
     n = pts.shape[0]
     au = ax * ux + ay * uy
-    pu = np.empty(n)
-    pv = np.empty(n)
-    h = np.empty(n)
-    y0 = np.empty(n)
-    y1 = np.empty(n)
-    n0 = np.empty(n)
-    n1 = np.empty(n)
+    pu = np.empty(n, np.float32)
+    pv = np.empty(n, np.float32)
+    h = np.empty(n, np.float32)
+    y0 = np.empty(n, np.float32)
+    y1 = np.empty(n, np.float32)
+    n0 = np.empty(n, np.float32)
+    n1 = np.empty(n, np.float32)
     for i in range(n):
-        pu[i] = pts[i, 0] * ux + pts[i, 1] * uy
-        pv[i] = pts[i, 0] * vx + pts[i, 1] * vy
-        h[i] = au - pu[i]
-        y0[i] = y_a - pv[i]
-        y1[i] = y_b - pv[i]
-        n0[i] = math.sqrt(h[i] * h[i] + y0[i] * y0[i])
-        n1[i] = math.sqrt(h[i] * h[i] + y1[i] * y1[i])
+        u = pts[i, 0] * ux + pts[i, 1] * uy
+        v = pts[i, 0] * vx + pts[i, 1] * vy
+        hh = au - u
+        e0 = y_a - v
+        e1 = y_b - v
+        pu[i] = u
+        pv[i] = v
+        h[i] = hh
+        y0[i] = e0
+        y1[i] = e1
+        n0[i] = math.sqrt(hh * hh + e0 * e0)
+        n1[i] = math.sqrt(hh * hh + e1 * e1)
         mask[i] = 0
+    zero = np.float32(0.0)
     for j in range(fo.shape[0]):
-        ou, ov, r = fo[j, 0], fo[j, 1], fr[j]
+        ou, ov = np.float32(fo[j, 0]), np.float32(fo[j, 1])
+        r = np.float32(fr[j] + _MASK_SLACK)
         bit = np.int64(1) << np.int64(j)
         for i in range(n):
             ox = ou - pu[i]
             oy = ov - pv[i]
             rel = (
-                (ox + r > 0.0)
+                (ox + r > zero)
                 & (ox - r < h[i])
                 & (h[i] * oy - y1[i] * ox <= r * n1[i])
                 & (y0[i] * ox - h[i] * oy <= r * n0[i])
@@ -457,35 +472,100 @@ def _free_many(pts, ax, ay, ux, uy, vx, vy, y_a, y_b, fo, fr):
     return out
 
 
-# Ball motion along the pass, for the lane check: 0 flat, 1 chip (hops then roll), 2 header.
+# Ball motion along the pass, for the lane check: path = (mode, ...) with the constants of its
+# time at a distance worked out once per point (`_flat_path`, `_chip_path`, `_head_path`).
 _FLAT, _CHIP, _HEAD = 0.0, 1.0, 2.0
+# How `flat_time_nb` goes for a kick: never arrives, constant speed, slide then roll, roll only.
+_NEVER, _CONST, _SLIDE_ROLL, _ROLL_ONLY = 0.0, 1.0, 2.0, 3.0
 
 
 @numba.njit(cache=True, inline="always")
-def _time_at(path, s, a_s, a_r, ks):
-    """Ball time at distance s along a pass. path = (mode, v0, vxy, d1, t1, dr, tr, vr): a flat
-    kick at v0; a chip with ground speed vxy landing first at d1 (time t1), hopping until dr
-    (time tr) and rolling from there at vr; a header flying at vxy."""
-    mode, v0, vxy, d1, t1, dr, tr, vr = path
-    if mode == _FLAT:
-        return flat_time_nb(s, v0, a_s, a_r, ks)
-    if s <= d1 or mode == _HEAD:
-        return s / vxy
-    if s <= dr:  # the hops: linear between first touchdown and the end of the hops
-        return t1 + (tr - t1) * (s - d1) / max(dr - d1, 1e-9)
-    return tr + flat_time_nb(s - dr, vr, a_s, a_r, 1.0)
+def _flat_consts(v0, a_s, ks):
+    """(phases, v1, s1, t1) of a flat kick at v0: what `flat_time_nb` works out before it
+    looks at the distance, by the same operations (so `_flat_time_at` is bit-identical)."""
+    if v0 <= 0.0:
+        return _NEVER, 0.0, 0.0, 0.0
+    if ks >= 1.0:
+        return _ROLL_ONLY, v0, 0.0, 0.0
+    v1 = ks * v0
+    if a_s <= 0.0:
+        return _CONST, v1, 0.0, 0.0
+    s1 = (v0 * v0 - v1 * v1) / (2.0 * a_s)
+    return _SLIDE_ROLL, v1, s1, (v0 - v1) / a_s
 
 
-@numba.njit(cache=True)
-def _range_blocked(perp, sstar, rad, grow, lo, hi, t_hi, path, prm):
+@numba.njit(cache=True, inline="always")
+def _flat_time_at(s, v0, phases, v1, s1, t1, a_s, a_r):
+    """flat_time_nb(s, v0, ...) from the kick's `_flat_consts`."""
+    if s <= 0.0:
+        return 0.0
+    if phases == _NEVER:
+        return math.inf
+    if phases == _CONST:
+        return s / v0
+    if phases == _SLIDE_ROLL and s <= s1:
+        return (v0 - math.sqrt(max(v0 * v0 - 2.0 * a_s * s, 0.0))) / a_s
+    ds = s - s1
+    if a_r <= 0.0:
+        return t1 + ds / v1 if v1 > 0.0 else math.inf
+    disc = v1 * v1 - 2.0 * a_r * ds
+    if disc < 0.0:
+        return math.inf
+    return t1 + (v1 - math.sqrt(disc)) / a_r
+
+
+@numba.njit(cache=True, inline="always")
+def _flat_path(v0, a_s, ks):
+    """A flat kick at v0."""
+    phases, v1, s1, t1 = _flat_consts(v0, a_s, ks)
+    return (_FLAT, v0, phases, v1, s1, t1, 0.0, 0.0, 0.0, 0.0)
+
+
+@numba.njit(cache=True, inline="always")
+def _chip_path(vxy, d1, t1, dr, tr, vr, a_s):
+    """A chip with ground speed vxy landing first at d1 (time t1), hopping until dr (time tr)
+    and rolling from there at vr."""
+    phases = _flat_consts(vr, a_s, 1.0)[0]
+    return (_CHIP, vxy, d1, t1, dr, tr, max(dr - d1, 1e-9), tr - t1, vr, phases)
+
+
+@numba.njit(cache=True, inline="always")
+def _head_path(vxy):
+    """A header's chip flying at vxy over the whole pass."""
+    return (_HEAD, vxy, math.inf, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@numba.njit(cache=True, inline="always")
+def _time_at(path, s, a_s, a_r):
+    """Ball time at distance s along a pass (the hops taken linearly in time)."""
+    mode, a, b, c, d, e, f, g, h, k = path
+    if mode == _FLAT:  # (v0, phases, v1, s1, t1)
+        return _flat_time_at(s, a, b, c, d, e, a_s, a_r)
+    if s <= b or mode == _HEAD:  # (vxy, d1, t1, dr, tr, dr - d1, tr - t1, vr, phases)
+        return s / a
+    if s <= d:  # the hops: linear between first touchdown and the end of the hops
+        return c + g * (s - b) / f
+    return e + _flat_time_at(s - d, h, k, h, 0.0, 0.0, a_s, a_r)
+
+
+@numba.njit(cache=True, inline="always")
+def _growth(t, opp):
+    """How far an opponent grows by time t after the kick: min(reach(t), cap).
+    opp = (react, acc, vmax, t_acc, cap)."""
+    return min(_reach(t, opp[0], opp[1], opp[2], opp[3]), opp[4])
+
+
+@numba.njit(cache=True, inline="always")
+def _range_blocked(perp, sstar, rad, grow, lo, hi, g_hi, path, opp, a_s, a_r):
     """Whether an obstacle reaches the ball's path on [lo, hi] (distance along the pass) before
     the ball: its circle (rad) grown by what it can run by then when grow > 0.
 
-    t_hi is the ball's time at hi, so the growth there (the most it gets) bounds where along
-    the path the obstacle can matter at all: within w = sqrt((rad + g(t_hi))^2 - perp^2) of its
-    foot point. On that window the distance grows away from the foot point and the growth
-    with s, so the check is at the window's point nearest the foot, halfway to its end, and
-    its end when that is the range's end (an inner end is exactly too far by construction).
+    g_hi is the growth at the ball's time at hi (`_growth`, worked out once per point), the
+    most it gets, so it bounds where along the path the obstacle can matter at all: within
+    w = sqrt((rad + g_hi)^2 - perp^2) of its foot point. On that window the distance grows
+    away from the foot point and the growth with s, so the check is at the window's point
+    nearest the foot, halfway to its end, and its end when that is the range's end (an inner
+    end is exactly too far by construction).
     """
     if hi < lo:
         return False
@@ -493,8 +573,7 @@ def _range_blocked(perp, sstar, rad, grow, lo, hi, t_hi, path, prm):
         sa = min(max(sstar, lo), hi)
         dd = sa - sstar
         return perp * perp + dd * dd < rad * rad
-    react, acc, vmax, cap = prm[P_O_REACT], prm[P_O_ACC], prm[P_O_VMAX], prm[P_O_CAP]
-    reach = rad + min(_reach(t_hi, react, acc, vmax), cap)
+    reach = rad + g_hi
     w2 = reach * reach - perp * perp
     if w2 <= 0.0:
         return False
@@ -506,7 +585,6 @@ def _range_blocked(perp, sstar, rad, grow, lo, hi, t_hi, path, prm):
     hi = min(hi, sstar + w)
     if hi < lo:
         return False
-    a_s, a_r, ks = prm[P_ASL], prm[P_ARO], prm[P_KSW]
     sa = max(sstar, lo) if sstar <= hi else hi
     n = 1 if hi - sa < 1e-6 else (3 if end_counts else 2)
     s = sa
@@ -515,8 +593,7 @@ def _range_blocked(perp, sstar, rad, grow, lo, hi, t_hi, path, prm):
         d2 = perp * perp + dd * dd
         if d2 < rad * rad:
             return True
-        t = _time_at(path, s, a_s, a_r, ks)
-        g = rad + min(_reach(t, react, acc, vmax), cap)
+        g = rad + _growth(_time_at(path, s, a_s, a_r), opp)
         if d2 < g * g:
             return True
         s = 0.5 * (sa + hi) if k == 0 else hi
@@ -544,6 +621,24 @@ def _lookup_le(col, index, x):
     while j + 1 < col.shape[0] and col[j + 1] <= x:
         j += 1
     return j
+
+
+@numba.njit(cache=True, inline="always")
+def _empty_row(i, t_pass, t_total, d_out, lane_ok, score):
+    """Kinds of point i that cannot be played: no time, no reach, no lane, no score."""
+    for q in range(N_KINDS):
+        t_pass[i, q] = math.inf
+        t_total[i, q] = math.inf
+        d_out[i, q] = 0.0
+        lane_ok[i, q] = 0
+        score[i, q] = 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _min_ab(dq, length, b, tb):
+    """min(a, b) with a = 2 atan(dq / length) and tb = tan(b / 2): an arctangent only where
+    a < b."""
+    return b if dq >= tb * length else 2.0 * math.atan(dq / length)
 
 
 @numba.njit(cache=True)
@@ -576,51 +671,56 @@ def _kernel(
     lane_ok,
     score,
 ):
+    """Every output row is written once: the kinds that fail a hard constraint (of the point,
+    the free angle, the shot, the lane) at their empty values (`_empty_row`), the rest at
+    theirs. The parameters are read into locals once (the outputs could alias `prm` for all
+    the compiler knows, so reads in the loop would be repeated after every store)."""
     ax, ay, ux, uy = seg[0], seg[1], seg[2], seg[3]
     vx, vy, y_a, y_b = seg[4], seg[5], seg[6], seg[7]
     hl, hw, inset = prm[P_HL], prm[P_HW], prm[P_INSET]
     ad, ahw, am = prm[P_AREA_DEPTH], prm[P_AREA_HW], prm[P_AREA_MARGIN]
     a_s, a_r, ks = prm[P_ASL], prm[P_ARO], prm[P_KSW]
+    min_len, vmax, vmin = prm[P_MIN_LEN], prm[P_KICK_MAX], prm[P_VMIN]
+    va_fast, va_slow, shot_speed = prm[P_VA_FAST], prm[P_VA_SLOW], prm[P_SHOT_SPEED]
+    k_full, k_max, k_fall = prm[P_K_FULL], prm[P_K_MAX], prm[P_K_FALL]
+    recv_t, turn_w, turn_a = prm[P_RECV_T], prm[P_TURN_W], prm[P_TURN_A]
+    r_react, r_acc, r_vmax = prm[P_R_REACT], prm[P_R_ACC], prm[P_R_VMAX]
+    r_tacc = r_vmax / r_acc if r_acc > 0.0 else 0.0
+    o_acc, o_vmax = prm[P_O_ACC], prm[P_O_VMAX]
+    opp = (prm[P_O_REACT], o_acc, o_vmax, o_vmax / o_acc if o_acc > 0.0 else 0.0, prm[P_O_CAP])
     s_lo = np.empty(fo.shape[0] + 1)
     s_hi = np.empty(fo.shape[0] + 1)
-    ab = np.empty(5)  # min(a, b) per kind
     shot_mask = np.empty(pts.shape[0], np.int64)
     _shot_masks(pts, ax, ay, ux, uy, vx, vy, y_a, y_b, fo, fr, shot_mask)
     rmax_all = np.empty(lane_rel.shape[0])
     for q in range(lane_rel.shape[0]):
-        rmax_all[q] = lane_rad[q] + (prm[P_O_CAP] if lane_grow[q] > 0.0 else 0.0)
+        rmax_all[q] = lane_rad[q] + (opp[4] if lane_grow[q] > 0.0 else 0.0)
     lane_mask = np.empty(pts.shape[0], np.int64)
     _lane_masks(pts, bx, by, lane_rel, rmax_all, lane_mask)
     n_head = head.shape[0]
     for i in range(pts.shape[0]):
         px, py = pts[i, 0], pts[i, 1]
-        for q in range(5):
-            t_pass[i, q] = math.inf
-            t_total[i, q] = math.inf
-            d_out[i, q] = 0.0
-            lane_ok[i, q] = 0
-            score[i, q] = 0.0
-        b_out[i] = 0.0
-        c_out[i] = 0.0
-        aim_out[i, 0] = px
-        aim_out[i, 1] = py
-        shot_len[i] = 0.0
         dx, dy = px - bx, py - by
         length = math.sqrt(dx * dx + dy * dy)
         pass_len[i] = length
         # Hard constraints of the point itself.
-        ok = abs(px) <= hl - inset and abs(py) <= hw - inset and length >= prm[P_MIN_LEN]
+        ok = abs(px) <= hl - inset and abs(py) <= hw - inset and length >= min_len
         if ok and abs(py) < ahw + am and abs(px) > hl - ad - am:
             ok = False  # inside a defense area (grown by the margin)
         hard[i] = 1 if ok else 0
-        if not ok:
-            continue
-        # b: the free angle, and the shot along its centre.
-        b, g0, g1, h = _free_gap(
-            px, py, ax, ay, ux, uy, vx, vy, y_a, y_b, fo, fr, shot_mask[i], s_lo, s_hi
-        )
+        b = 0.0
+        if ok:
+            # b: the free angle, and the shot along its centre.
+            b, g0, g1, h = _free_gap(
+                px, py, ax, ay, ux, uy, vx, vy, y_a, y_b, fo, fr, shot_mask[i], s_lo, s_hi
+            )
         b_out[i] = b
         if b <= 0.0:
+            c_out[i] = 0.0
+            aim_out[i, 0] = px
+            aim_out[i, 1] = py
+            shot_len[i] = 0.0
+            _empty_row(i, t_pass, t_total, d_out, lane_ok, score)
             continue
         # The shot along the interval's bisector (sum of the unit rays to its two ends).
         n0 = 1.0 / math.sqrt(h * h + g0 * g0)
@@ -639,19 +739,19 @@ def _kernel(
         cc = -(dx * sdx + dy * sdy)  # (ball - p) is -pass direction
         c = math.acos(min(1.0, max(-1.0, cc)))
         c_out[i] = c
-        kc = _k_of_c(c, prm[P_K_FULL], prm[P_K_MAX], prm[P_K_FALL])
-        t_shot = flat_time_nb(lshot, prm[P_SHOT_SPEED], a_s, a_r, ks)
+        t_shot = flat_time_nb(lshot, shot_speed, a_s, a_r, ks)
         if not t_shot < math.inf:
+            _empty_row(i, t_pass, t_total, d_out, lane_ok, score)
             continue
-        t_turn = prm[P_RECV_T] + _turn_time(c, prm[P_TURN_W], prm[P_TURN_A])
+        kc = _k_of_c(c, k_full, k_max, k_fall)
+        t_turn = recv_t + _turn_time(c, turn_w, turn_a)
 
         # Flat passes: kicked for the wanted arrival speed, capped by the kick limit.
-        vmax = prm[P_KICK_MAX]
-        v_fast, t_fast, va_fast = flat_pass_nb(length, prm[P_VA_FAST], vmax, a_s, a_r, ks)
-        v_slow, t_slow, va_slow = flat_pass_nb(length, prm[P_VA_SLOW], vmax, a_s, a_r, ks)
+        v_fast, t_fast, va_fast_end = flat_pass_nb(length, va_fast, vmax, a_s, a_r, ks)
+        v_slow, t_slow, va_slow_end = flat_pass_nb(length, va_slow, vmax, a_s, a_r, ks)
         # A capped kick may arrive too slowly (or not at all).
-        fast_ok = t_fast < math.inf and va_fast >= prm[P_VMIN]
-        slow_ok = t_slow < math.inf and va_slow >= prm[P_VMIN]
+        fast_ok = t_fast < math.inf and va_fast_end >= vmin
+        slow_ok = t_slow < math.inf and va_slow_end >= vmin
         # Chip: the fastest kick whose hops end before p; it must still roll at p.
         j = _lookup_le(droll, droll_idx, length)
         chip_ok = j >= 0
@@ -664,7 +764,7 @@ def _kernel(
             c_up, c_dn = chip[j, C_SUP], chip[j, C_SDN]
             ds = length - c_dr
             vend2 = c_vr * c_vr - 2.0 * a_r * ds
-            if chip[j, C_DSTOP] <= length or vend2 < prm[P_VMIN] * prm[P_VMIN]:
+            if chip[j, C_DSTOP] <= length or vend2 < vmin * vmin:
                 chip_ok = False
             else:
                 t_chip = c_tr + flat_time_nb(ds, c_vr, a_s, a_r, 1.0)
@@ -680,12 +780,34 @@ def _kernel(
             t_head = head[jh, 1] + w * (head[jh + 1, 1] - head[jh, 1])
             h_up = head[jh, 2] + w * (head[jh + 1, 2] - head[jh, 2])
             h_dn = head[jh, 3] + w * (head[jh + 1, 3] - head[jh, 3])
-        # Lanes: project every obstacle once, check the kinds it could block.
-        fast = (_FLAT, v_fast, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        slow = (_FLAT, v_slow, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        chip_path = (_CHIP, 0.0, c_vxy, c_d1, c_t1, c_dr, c_tr, c_vr)
-        head_path = (_HEAD, 0.0, h_vxy, math.inf, 0.0, 0.0, 0.0, 0.0)
+        # Lanes: project every obstacle once, check the kinds it could block. The paths' time
+        # constants and the growth at each range's end are the point's, not the obstacle's.
         bits = lane_mask[i]
+        fast = slow = _flat_path(1.0, a_s, ks)
+        g_fast = g_slow = g_chip_up = g_chip = g_head_up = g_head = 0.0
+        chip_path = head_path = _head_path(1.0)
+        c_upto = h_upto = 0.0
+        chip_rises = c_up == c_up  # the chip rises above the robots on [c_up, c_dn]
+        head_rises = h_up == h_up
+        if bits != 0:  # only what the kinds still open need
+            if fast_ok:
+                fast = _flat_path(v_fast, a_s, ks)
+                g_fast = _growth(t_fast, opp)
+            if slow_ok:
+                slow = _flat_path(v_slow, a_s, ks)
+                g_slow = _growth(t_slow, opp)
+            if chip_ok:
+                chip_path = _chip_path(c_vxy, c_d1, c_t1, c_dr, c_tr, c_vr, a_s)
+                c_upto = min(c_up, length)
+                if chip_rises:
+                    g_chip_up = _growth(c_upto / c_vxy, opp)
+                g_chip = _growth(t_chip, opp)
+            if head_ok:
+                head_path = _head_path(h_vxy)
+                h_upto = min(h_up, length)
+                if head_rises:
+                    g_head_up = _growth(h_upto / h_vxy, opp)
+                g_head = _growth(length / h_vxy, opp)
         while bits != 0:
             q, bits = _low_bit(bits)
             if not (fast_ok or slow_ok or chip_ok or head_ok):
@@ -694,78 +816,90 @@ def _kernel(
             rad, grow = lane_rad[q], lane_grow[q]
             perp = abs(ox * dy - oy * dx)
             sstar = ox * dx + oy * dy
-            if slow_ok and _range_blocked(perp, sstar, rad, grow, 0.0, length, t_slow, slow, prm):
+            if slow_ok and _range_blocked(
+                perp, sstar, rad, grow, 0.0, length, g_slow, slow, opp, a_s, a_r
+            ):
                 slow_ok = False
             # A faster ball is everywhere earlier: what does not block the slow pass does not
             # block the fast one.
             if (
                 fast_ok
                 and (not slow_ok or v_fast < v_slow)
-                and _range_blocked(perp, sstar, rad, grow, 0.0, length, t_fast, fast, prm)
+                and _range_blocked(perp, sstar, rad, grow, 0.0, length, g_fast, fast, opp, a_s, a_r)
             ):
                 fast_ok = False
             if chip_ok:
-                if c_up == c_up:  # the chip rises above the robots on [c_up, c_dn]
-                    up = min(c_up, length)
+                if chip_rises:
                     blk = _range_blocked(
-                        perp, sstar, rad, grow, 0.0, up, up / c_vxy, chip_path, prm
+                        perp, sstar, rad, grow, 0.0, c_upto, g_chip_up, chip_path, opp, a_s, a_r
                     ) or _range_blocked(
-                        perp, sstar, rad, grow, c_dn, length, t_chip, chip_path, prm
+                        perp, sstar, rad, grow, c_dn, length, g_chip, chip_path, opp, a_s, a_r
                     )
                 else:
                     blk = _range_blocked(
-                        perp, sstar, rad, grow, 0.0, length, t_chip, chip_path, prm
+                        perp, sstar, rad, grow, 0.0, length, g_chip, chip_path, opp, a_s, a_r
                     )
                 if blk:
                     chip_ok = False
             if head_ok:
-                t_end = length / h_vxy
-                if h_up == h_up:
-                    up = min(h_up, length)
+                if head_rises:
                     blk = _range_blocked(
-                        perp, sstar, rad, grow, 0.0, up, up / h_vxy, head_path, prm
-                    ) or _range_blocked(perp, sstar, rad, grow, h_dn, length, t_end, head_path, prm)
+                        perp, sstar, rad, grow, 0.0, h_upto, g_head_up, head_path, opp, a_s, a_r
+                    ) or _range_blocked(
+                        perp, sstar, rad, grow, h_dn, length, g_head, head_path, opp, a_s, a_r
+                    )
                 else:
-                    blk = _range_blocked(perp, sstar, rad, grow, 0.0, length, t_end, head_path, prm)
+                    blk = _range_blocked(
+                        perp, sstar, rad, grow, 0.0, length, g_head, head_path, opp, a_s, a_r
+                    )
                 if blk:
                     head_ok = False
-        # Scores.
-        r_react, r_acc, r_vmax = prm[P_R_REACT], prm[P_R_ACC], prm[P_R_VMAX]
+        # Scores: the receiver's reach d for every kind that arrives, min(a, b) only for the
+        # kinds that score (lane clear, and k(c) > 0 where it counts: 0 * x is 0).
         t_pass[i, ONE_TOUCH] = t_fast
         t_pass[i, TURN] = t_slow
         t_pass[i, CHIP_ONE_TOUCH] = t_chip
         t_pass[i, CHIP_TURN] = t_chip
         t_pass[i, HEADER] = t_head
-        # min(a, b) with a = 2 atan(d / length): an arctangent only where a < b.
-        tb = math.tan(0.5 * b)
-        for q in range(5):
-            tp = t_pass[i, q]
-            ab[q] = 0.0
-            if tp < math.inf:
-                dq = _reach(tp, r_react, r_acc, r_vmax)
-                d_out[i, q] = dq
-                ab[q] = b if dq >= tb * length else 2.0 * math.atan(dq / length)
+        d_fast = _reach(t_fast, r_react, r_acc, r_vmax, r_tacc) if t_fast < math.inf else 0.0
+        d_slow = _reach(t_slow, r_react, r_acc, r_vmax, r_tacc) if t_slow < math.inf else 0.0
+        d_chip = _reach(t_chip, r_react, r_acc, r_vmax, r_tacc) if t_chip < math.inf else 0.0
+        d_head = _reach(t_head, r_react, r_acc, r_vmax, r_tacc) if t_head < math.inf else 0.0
+        d_out[i, ONE_TOUCH] = d_fast
+        d_out[i, TURN] = d_slow
+        d_out[i, CHIP_ONE_TOUCH] = d_chip
+        d_out[i, CHIP_TURN] = d_chip
+        d_out[i, HEADER] = d_head
         lane_ok[i, ONE_TOUCH] = 1 if fast_ok else 0
         lane_ok[i, TURN] = 1 if slow_ok else 0
         lane_ok[i, CHIP_ONE_TOUCH] = 1 if chip_ok else 0
         lane_ok[i, CHIP_TURN] = 1 if chip_ok else 0
+        lane_ok[i, HEADER] = 1 if head_ok else 0
+        for q in range(N_KINDS):
+            t_total[i, q] = math.inf
+            score[i, q] = 0.0
+        tb = math.tan(0.5 * b) if fast_ok or slow_ok or chip_ok or head_ok else 0.0
         if fast_ok:
             t_total[i, ONE_TOUCH] = t_fast + t_shot
-            score[i, ONE_TOUCH] = kc * ab[ONE_TOUCH] / t_total[i, ONE_TOUCH]
+            if kc > 0.0:
+                ab = _min_ab(d_fast, length, b, tb)
+                score[i, ONE_TOUCH] = kc * ab / t_total[i, ONE_TOUCH]
         if slow_ok:
             t_total[i, TURN] = t_slow + t_turn + t_shot
-            score[i, TURN] = ab[TURN] / t_total[i, TURN]
+            score[i, TURN] = _min_ab(d_slow, length, b, tb) / t_total[i, TURN]
         if chip_ok:
+            ab = _min_ab(d_chip, length, b, tb)
             t_total[i, CHIP_ONE_TOUCH] = t_chip + t_shot
-            score[i, CHIP_ONE_TOUCH] = kc * ab[CHIP_ONE_TOUCH] / (t_chip + t_shot)
+            score[i, CHIP_ONE_TOUCH] = kc * ab / (t_chip + t_shot)
             t_total[i, CHIP_TURN] = t_chip + t_turn + t_shot
-            score[i, CHIP_TURN] = ab[CHIP_TURN] / t_total[i, CHIP_TURN]
-        lane_ok[i, HEADER] = 1 if head_ok else 0
+            score[i, CHIP_TURN] = ab / t_total[i, CHIP_TURN]
         if head_ok:
             t_sh = flat_time_nb(lshot, h_vxy, a_s, a_r, ks)  # pass speed = shot speed
             if t_sh < math.inf:
                 t_total[i, HEADER] = t_head + t_sh
-                score[i, HEADER] = kc * ab[HEADER] / t_total[i, HEADER]
+                if kc > 0.0:
+                    ab = _min_ab(d_head, length, b, tb)
+                    score[i, HEADER] = kc * ab / t_total[i, HEADER]
 
 
 # ----- Python side ------------------------------------------------------------------------------
@@ -897,6 +1031,40 @@ def _chip_tables(field_models, p: PassFieldParams):
     return table, chip, droll, droll_idx, head, dhead, dhead_idx
 
 
+# The per-frame constants by the identity of (field, params): the lru caches above hash the
+# dataclasses field by field, which costs more than the lookup saves at every frame.
+_CONSTANTS: dict[tuple[int, int], tuple] = {}
+
+
+def _field_constants(field: FieldGeometry, p: PassFieldParams) -> tuple:
+    """(_param_vector, _chip_tables) of this field and these parameters."""
+    hit = _CONSTANTS.get((id(field), id(p)))
+    if hit is not None and hit[0] is field and hit[1] is p:
+        return hit[2], hit[3]
+    prm = _param_vector(field, p)
+    tables = _chip_tables((field.ball_model, field.chip_model), p)
+    if len(_CONSTANTS) >= 16:
+        _CONSTANTS.clear()
+    _CONSTANTS[(id(field), id(p))] = (field, p, prm, tables)
+    return prm, tables
+
+
+_GOAL_FRAMES: dict[int, tuple] = {}
+
+
+def _goal_frame(field: FieldGeometry) -> np.ndarray:
+    """_segment_frame of their goal mouth, facing the field (cached: not to be changed)."""
+    hit = _GOAL_FRAMES.get(id(field))
+    if hit is not None and hit[0] is field:
+        return hit[1]
+    a, b = field.goal_posts(False)
+    seg = _segment_frame(a, b, (-1.0, 0.0))
+    if len(_GOAL_FRAMES) >= 16:
+        _GOAL_FRAMES.clear()
+    _GOAL_FRAMES[id(field)] = (field, seg)
+    return seg
+
+
 def _segment_frame(seg_a, seg_b, facing) -> np.ndarray:
     a, b = np.asarray(seg_a, float), np.asarray(seg_b, float)
     e = b - a
@@ -976,10 +1144,7 @@ def pass_field(
     opp, mates = _obstacles(opponents, teammates)
     opp = opp[np.all(np.isfinite(opp), axis=1)]
     mates = mates[np.all(np.isfinite(mates), axis=1)]
-    if target is None:
-        a, b = field.goal_posts(False)
-        target = (a, b, (-1.0, 0.0))
-    seg = _segment_frame(*target)
+    seg = _goal_frame(field) if target is None else _segment_frame(*target)
     u, v = seg[2:4], seg[4:6]
     shot_obs = np.concatenate((opp, mates))
     m = len(shot_obs)
@@ -991,10 +1156,7 @@ def pass_field(
     lane_rad = np.full(m, p.robot_radius + p.ball_radius)
     lane_grow = np.zeros(m)
     lane_grow[: len(opp)] = 1.0
-    prm = _param_vector(field, p)
-    _, chip, droll, droll_idx, head, dhead, dhead_idx = _chip_tables(
-        (field.ball_model, field.chip_model), p
-    )
+    prm, (_, chip, droll, droll_idx, head, dhead, dhead_idx) = _field_constants(field, p)
     n = len(pts)
     ws = workspace if workspace is not None else Workspace()
     hard, b_out, c_out, aim, shot_len, pass_len, t_pass, t_total, d_out, lane_ok, score = ws.arrays(
@@ -1084,12 +1246,14 @@ def world_pass_field(
 
 def nearest_to(robots, point, within: float = 0.5) -> int | None:
     """Id of the robot nearest `point` if it is within `within` m (the passer), else None."""
-    best, best_d = None, within
-    for r in robots:
-        d = float(np.hypot(*(np.asarray(r.pos) - point)))
-        if d <= best_d:
-            best, best_d = r.robot_id, d
-    return best
+    if not robots:
+        return None
+    pos = np.array([r.pos for r in robots], float).reshape(len(robots), -1)
+    point = np.asarray(point, float)
+    d = np.hypot(pos[:, 0] - point[0], pos[:, 1] - point[1])
+    d[~(d <= within)] = np.inf  # out of reach, or NaN
+    best = len(d) - 1 - int(np.argmin(d[::-1]))  # on a tie the last one, as a loop with <=
+    return robots[best].robot_id if d[best] <= within else None
 
 
 def params_from_dict(values: dict) -> PassFieldParams:

@@ -5,7 +5,10 @@
 
 rtf_*: simulated seconds per wall second for physics + vision emulation (realistic preset) +
 auto-referee, with random drive, dribble and kick commands, on one core. Targets: >= 50 for
-Division A 11 v 11, >= 100 for Division B 6 v 6.
+Division A 11 v 11, >= 100 for Division B 6 v 6. Each figure is the median over --repeats
+segments of --seconds / --repeats wall seconds each (one simulator run, warmed up first), so a
+burst of load on a shared machine moves it less; rtf_cpu_* are the same runs in process CPU
+seconds (what the simulator itself costs, whatever else the machine runs).
 ball_model: the declared two-phase and chip models against what the physics does, measured
 from the ground truth of a flat kick at 5 m/s and a chip at 3 m/s, 45 deg.
 """
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import time
 from typing import Any
 
@@ -29,7 +33,8 @@ from smallsize.world.command import RobotCommand
 G = 9.81
 
 
-def rtf(field: FieldGeometry, n: int, seconds: float, seed: int = 1) -> dict[str, float]:
+def rtf(field: FieldGeometry, n: int, seconds: float, repeats: int = 5, seed: int = 1):
+    """Real-time factors of one run: the median of `repeats` segments, wall and CPU time."""
     sim = Simulator(field, blue=n, yellow=n, seed=seed, realism="realistic")
     rng = np.random.default_rng(seed)
     pool = random_command_pool(rng, n, 40)
@@ -37,13 +42,17 @@ def rtf(field: FieldGeometry, n: int, seconds: float, seed: int = 1) -> dict[str
     for k in range(60):  # warm-up
         sim.step(pool[(k // hold) % len(pool)])
     frames = 0
-    start = time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        for _ in range(60):
-            sim.step(pool[(frames // hold) % len(pool)])
-            frames += 1
-    wall = time.perf_counter() - start
-    return {"rtf": frames * sim.frame_dt / wall, "ms_per_frame": wall / frames * 1e3}
+    segments = []  # (frames, wall s, cpu s)
+    for _ in range(max(1, repeats)):
+        start, cpu0, first = time.perf_counter(), time.process_time(), frames
+        while time.perf_counter() - start < seconds / max(1, repeats):
+            for _ in range(60):
+                sim.step(pool[(frames // hold) % len(pool)])
+                frames += 1
+        segments.append((frames - first, time.perf_counter() - start, time.process_time() - cpu0))
+    wall = statistics.median(f * sim.frame_dt / w for f, w, _ in segments)
+    cpu = statistics.median(f * sim.frame_dt / max(c, 1e-9) for f, _, c in segments)
+    return {"rtf": wall, "rtf_cpu": cpu, "ms_per_frame": sim.frame_dt / wall * 1e3}
 
 
 def _kick_record(angle_deg: float, speed: float, frames: int) -> tuple[Simulator, np.ndarray]:
@@ -104,10 +113,11 @@ def ball_model_figures() -> dict[str, Any]:
 def main(argv: list[str]) -> dict[str, Any]:
     parser = argparse.ArgumentParser(prog="bench/sim.py", description=__doc__)
     parser.add_argument("--seconds", type=float, default=5.0, help="wall time per RTF figure")
+    parser.add_argument("--repeats", type=int, default=5, help="segments per RTF figure")
     args = parser.parse_args(argv)
     with _common.one_core() as cpu:
-        a = rtf(FieldGeometry.division_a(), 11, args.seconds)
-        b = rtf(FieldGeometry.division_b(), 6, args.seconds)
+        a = rtf(FieldGeometry.division_a(), 11, args.seconds, args.repeats)
+        b = rtf(FieldGeometry.division_b(), 6, args.seconds, args.repeats)
         model = ball_model_figures()
     return {
         "bench": "sim",
@@ -115,6 +125,10 @@ def main(argv: list[str]) -> dict[str, Any]:
         "rtf_div_b_6v6": round(b["rtf"], 1),
         "ms_per_frame_div_a": round(a["ms_per_frame"], 3),
         "ms_per_frame_div_b": round(b["ms_per_frame"], 3),
+        "rtf_cpu_div_a_11v11": round(a["rtf_cpu"], 1),
+        "rtf_cpu_div_b_6v6": round(b["rtf_cpu"], 1),
+        "rtf_method": f"median of {max(1, args.repeats)} segments of "
+        f"{args.seconds / max(1, args.repeats):.2g} s",
         "targets": {"rtf_div_a_11v11": 50, "rtf_div_b_6v6": 100},
         "ball_model": model,
         "cpu": cpu,

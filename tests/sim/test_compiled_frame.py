@@ -3,6 +3,7 @@ the walls) gives exactly the run of the Python path it replaces."""
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 
 import numpy as np
@@ -10,7 +11,7 @@ import pytest
 
 from smallsize.geom import FieldGeometry
 from smallsize.sim import ball_kernels as bk
-from smallsize.sim.mj_native import MJ_STEP
+from smallsize.sim.mj_native import MJ_STEP, MJCB_TIME
 from smallsize.sim.random_drive import random_command_pool
 from smallsize.sim.simulator import Simulator, StepResult
 from smallsize.sim.truth import BLUE, YELLOW, SimTruth, frozen_record
@@ -103,3 +104,40 @@ def test_frozen_record_builds_what_the_constructor_builds():
         fast.t = 3.0  # still frozen
     with pytest.raises(TypeError):
         frozen_record(StepResult, 1.0, [])
+
+
+@native
+def test_bodies_that_can_touch_nothing_leave_the_broad_phase_for_the_frame():
+    sim = Simulator(FieldGeometry.division_b(), blue=3, yellow=0, seed=1, auto_referee=False)
+    ph = sim.physics
+    sim.teleport_robot(BLUE, 0, (-1.5, 0.0))  # alone in its half, far from walls and ball
+    sim.teleport_robot(BLUE, 1, (1.0, 0.0))
+    sim.teleport_robot(BLUE, 2, (1.0, 0.35))  # 0.17 m between the two outlines: too close
+    sim.teleport_ball((0.0, -1.0, 0.0215))  # alone too
+    m = ph.m
+    f = (m.geom_contype, m.geom_conaffinity, m.body_contype, m.body_conaffinity)
+    args = (ph._qpos, ph._qvel, ph._idx, ph._ri, ph._rf, ph.params, ph._walls, ph.frame_dt, 0.0)
+    bk.set_wall_filters(*args, *f, True)
+    assert bk.isolate_bodies(*args, m.body_contype, m.body_conaffinity) == 2
+    bodies = ph._ri[bk.RI_BODY]
+    ball_body = ph._idx[bk.IX_BALL_BODY]
+    assert m.body_contype[bodies[0]] == 0 and m.body_contype[ball_body] == 0
+    assert m.body_contype[bodies[1]] != 0 and m.body_contype[bodies[2]] != 0
+    bk.set_wall_filters(*args, *f, False)
+    assert m.body_contype[bodies[0]] != 0 and m.body_contype[ball_body] != 0
+    # A kick that may come this frame brings the ball's reach to the robots.
+    bk.set_wall_filters(*args, *f, True)
+    assert bk.isolate_bodies(*args[:-1], 40.0, m.body_contype, m.body_conaffinity) == 0
+    bk.set_wall_filters(*args, *f, False)
+
+
+@native
+def test_mujocos_timer_is_back_after_each_frame():
+    if MJCB_TIME == 0:
+        pytest.skip("mjcb_time was not found")
+    timer = ctypes.c_void_p.from_address(MJCB_TIME)
+    before = timer.value
+    sim = Simulator(FieldGeometry.division_b(), blue=2, yellow=2, seed=1)
+    for _ in range(5):
+        sim.step({BLUE: [RobotCommand(0, forward=1.0)]})
+        assert timer.value == before

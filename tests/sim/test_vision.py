@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from smallsize.geom import FieldGeometry
+from smallsize.sim.realism import realism_preset
 from smallsize.sim.truth import BLUE
-from smallsize.sim.vision import ground_projection
+from smallsize.sim.vision import VisionEmulator, ground_projection
 
 BALL_R = 0.0215
 
@@ -101,3 +103,23 @@ def test_realistic_noise_losses_and_latency_match_the_preset(physics_sim):
     missing = 1.0 - len(balls) / ball_frames
     assert missing == pytest.approx(preset.ball_missing_prob, abs=0.03)
     assert np.median(lags) == pytest.approx(preset.vision_latency, abs=sim.frame_dt)
+
+
+def test_vision_draws_what_rng_normal_would_and_nothing_when_perfect():
+    field = FieldGeometry.division_b()
+    xy, heading = np.array([[0.5, 0.5], [-1.0, 0.2]]), np.array([0.1, 2.0])
+    team, rid = np.array([BLUE, BLUE]), np.array([0, 1])
+    ball = np.array([0.0, 0.0, BALL_R])
+    n_cam = len(field.cameras)
+    for name in ("perfect", "realistic"):
+        rng, twin = np.random.default_rng(5), np.random.default_rng(5)
+        preset = realism_preset(name)
+        vision = VisionEmulator(field, preset, rng, 1 / 60)
+        for k in range(10):
+            vision.frame(k / 60, ball, True, team, rid, xy, heading)
+            if name == "realistic":  # the draws, one array after the other, as rng.normal
+                twin.normal(0.0, preset.robot_pos_sigma, (n_cam, 2, 2))
+                twin.normal(0.0, preset.robot_angle_sigma, (n_cam, 2))
+                twin.random(n_cam)
+                twin.normal(0.0, preset.ball_pos_sigma, (n_cam, 2))
+        assert rng.bit_generator.state == twin.bit_generator.state

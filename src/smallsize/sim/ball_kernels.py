@@ -15,7 +15,7 @@ import numba
 import numpy as np
 
 from smallsize.sim.ball_ground import GRAVITY, BallGroundParams
-from smallsize.sim.mj_native import step_native
+from smallsize.sim.mj_native import step_native, swap_word
 
 # Indices into the parameter vector.
 ACC_SLIDE, ACC_ROLL, DXY_FIRST, DXY_OTHER, DZ, MIN_HOP = 0, 1, 2, 3, 4, 5
@@ -304,11 +304,16 @@ ROBOT_FLOAT_ROWS = 4
     IX_BALL_FAR_AFF,
     IX_FACE_TYPE,  # contype / conaffinity of a robot's face mesh (the robot body's other geom)
     IX_FACE_AFF,
-) = range(17)
-N_INDEX = 17
+    IX_TIME_CB,  # address of MuJoCo's mjcb_time pointer (mj_native.MJCB_TIME), 0 if unknown
+) = range(18)
+N_INDEX = 18
 # A body farther than this from every wall, beyond three times what its speed covers in a
 # frame, cannot reach a wall during the frame (m): it would take some 36 m/s.
 WALL_GUARD = 0.6
+# Two bodies (robots, or a robot and the ball) farther apart than this, beyond three times what
+# their speeds (the ball's with the strongest armed kick) cover in a frame, cannot touch during
+# the frame (m, between their outlines in the plane): it would take some 18 m/s between them.
+PAIR_GUARD = 0.3
 
 
 @numba.njit(cache=True)
@@ -370,6 +375,50 @@ def set_wall_filters(
 
 
 @numba.njit(cache=True)
+def isolate_bodies(qpos, qvel, idx, ri, rf, p, walls, frame_dt, kick_max, body_type, body_aff):
+    """Take out of MuJoCo's broad phase, for this frame, each robot and the ball that can touch
+    nothing during it: far from every wall (set_wall_filters' test) and from every other body
+    (PAIR_GUARD beyond what the speeds cover). Such a body would give no contact, so MuJoCo
+    finds the same contacts in the same order, with fewer bodies to sort and pair.
+    set_wall_filters(..., False) puts the compiled body groups back. body_type, body_aff:
+    MjModel's body_contype and body_conaffinity. Returns how many bodies are taken out."""
+    n = ri.shape[1]
+    x = np.empty(n + 1)
+    y = np.empty(n + 1)
+    radius = np.empty(n + 1)
+    reach = np.empty(n + 1)  # 3 frames' travel at this body's speed
+    lone = np.empty(n + 1, np.bool_)
+    for i in range(n + 1):
+        if i < n:
+            q, v = ri[RI_Q, i], ri[RI_V, i]
+            speed = math.hypot(qvel[v], qvel[v + 1])
+            radius[i] = rf[RF_HULL_RADIUS, i]
+        else:
+            q, v = idx[IX_BALL_Q], idx[IX_BALL_V]
+            speed = math.sqrt(qvel[v] ** 2 + qvel[v + 1] ** 2 + qvel[v + 2] ** 2) + kick_max
+            radius[i] = p[RADIUS]
+        x[i], y[i] = qpos[q], qpos[q + 1]
+        reach[i] = 3.0 * frame_dt * speed
+        clear = _wall_clearance(x[i], y[i], walls) - radius[i]
+        lone[i] = clear > WALL_GUARD + reach[i]
+    for i in range(n + 1):
+        for j in range(i + 1, n + 1):
+            if not (lone[i] or lone[j]):
+                continue
+            gap = math.hypot(x[i] - x[j], y[i] - y[j]) - radius[i] - radius[j]
+            if gap <= PAIR_GUARD + reach[i] + reach[j]:
+                lone[i] = False
+                lone[j] = False
+    out = 0
+    for i in range(n + 1):
+        if lone[i]:
+            b = ri[RI_BODY, i] if i < n else idx[IX_BALL_BODY]
+            body_type[b], body_aff[b] = 0, 0
+            out += 1
+    return out
+
+
+@numba.njit(cache=True)
 def frame_substeps(
     qpos,
     qvel,
@@ -395,8 +444,10 @@ def frame_substeps(
     """One frame of sub-steps, all compiled: the same runs of before_substeps, mj_step and
     after_substeps as Physics' Python loop, with mj_step called directly (mj_native). The
     robots and the ball that cannot reach a wall in this frame skip MuJoCo's wall tests
-    (set_wall_filters); the compiled model's groups are back when it returns.
-    Returns (touch bits (N,), kick speeds (N,), time after the frame)."""
+    (set_wall_filters), those that can touch nothing skip the broad phase (isolate_bodies); the
+    compiled model's groups are back when it returns. MuJoCo's profiling timer is off during
+    the sub-steps (mj_native.MJCB_TIME). Returns (touch bits (N,), kick speeds (N,), time
+    after the frame)."""
     n = ri.shape[1]
     touch = np.zeros(n, np.int64)
     touch_speed = np.zeros(n)
@@ -419,10 +470,13 @@ def frame_substeps(
         body_aff,
         True,
     )
+    isolate_bodies(qpos, qvel, idx, ri, rf, p, walls, h * substeps, kick_max, body_type, body_aff)
     robot_q, robot_v = ri[RI_Q], ri[RI_V]
     face, face_half, drib_force = rf[RF_FACE], rf[RF_FACE_HALF], rf[RF_DRIB_FORCE]
     bq, bv, bb = idx[IX_BALL_Q], idx[IX_BALL_V], idx[IX_BALL_BODY]
     fn, model, data = idx[IX_STEP_FN], idx[IX_MODEL], idx[IX_DATA]
+    timer = idx[IX_TIME_CB]
+    saved_timer = swap_word(timer, 0) if timer != 0 else 0
     left = substeps
     while left > 0:
         k = before_substeps(
@@ -453,6 +507,8 @@ def frame_substeps(
         after_substeps(qpos, qvel, bq, bv, robot_q, present, face, face_half, state, p, h, touch)
         left -= k
         t += k * h
+    if timer != 0:
+        swap_word(timer, saved_timer)
     for j in range(6):
         xfrc[bb, j] = 0.0
     set_wall_filters(

@@ -61,7 +61,10 @@ def sim_frame(
     (setpoint is updated in place), set the actuators and run the frame's sub-steps.
 
     Returns (rows in flight after sending, rows in flight after delivery, touch bits (N,),
-    kick speeds (N,), dribbling (N,) bool, physics time after the frame)."""
+    kick speeds (N,), dribbling (N,) bool, physics time after the frame, state after the frame:
+    (robot positions (N, 2), headings (N,), velocities (N, 2), angular velocities (N,), ball
+    position (3,), ball velocity (3,)), copies of qpos and qvel, as Physics.robot_state and
+    Physics.ball_state give them)."""
     if slots.shape[0] > 0:
         n_flight = enqueue(t, slots, commands, draws, loss_prob, latency, due, slot, cmd, n_flight)
     sent = n_flight
@@ -115,9 +118,17 @@ def sim_frame(
         t_physics,
     )
     dribbling = np.zeros(n, np.bool_)
+    pos, heading_out = np.empty((n, 2)), np.empty(n)
+    vel_out, omega_out = np.empty((n, 2)), np.empty(n)
     for i in range(n):
         dribbling[i] = (touch[i] & bk.TOUCH_DRIBBLE) > 0
-    return sent, n_flight, touch, touch_speed, dribbling, t_physics
+        q, v = ri[bk.RI_Q, i], ri[bk.RI_V, i]
+        pos[i, 0], pos[i, 1], heading_out[i] = qpos[q], qpos[q + 1], qpos[q + 2]
+        vel_out[i, 0], vel_out[i, 1], omega_out[i] = qvel[v], qvel[v + 1], qvel[v + 2]
+    bq, bv = idx[bk.IX_BALL_Q], idx[bk.IX_BALL_V]
+    ball_pos, ball_vel = qpos[bq : bq + 3].copy(), qvel[bv : bv + 3].copy()
+    state = (pos, heading_out, vel_out, omega_out, ball_pos, ball_vel)
+    return sent, n_flight, touch, touch_speed, dribbling, t_physics, state
 
 
 __all__ = ["sim_frame"]

@@ -14,6 +14,13 @@ not reach.
 
 `MJ_STEP` is the address of mj_step in the library the binding loaded, or 0 where that library
 cannot be found (then Physics keeps the Python loop: the results are the same).
+
+`MJCB_TIME` is the address of the library's `mjcb_time` pointer (0 if not found). The Python
+binding installs a timer there, so MuJoCo reads the clock some 30 times per mj_step for its
+profiling timers (MjData.timer), about 0.7 us a step here. The compiled frame loop sets the
+pointer to NULL around its sub-steps and puts the binding's timer back after them (`swap_word`):
+MuJoCo then skips its timers, and nothing else changes (MjData.timer does not count those
+sub-steps).
 """
 
 from __future__ import annotations
@@ -28,8 +35,8 @@ from numba import types
 from numba.extending import intrinsic
 
 
-def _mj_step_address() -> int:
-    """Address of mj_step in the MuJoCo library the Python binding uses; 0 if not found."""
+def _library() -> ctypes.CDLL | None:
+    """The MuJoCo library the Python binding uses; None if not found."""
     here = os.path.dirname(mujoco.__file__)
     version = mujoco.__version__
     names = (
@@ -43,14 +50,28 @@ def _mj_step_address() -> int:
         for path in sorted(glob.glob(os.path.join(here, pattern))):
             try:
                 # The binding loaded this file already: the loader hands back that copy.
-                fn = ctypes.CDLL(path).mj_step
-            except (OSError, AttributeError):
+                lib = ctypes.CDLL(path)
+            except OSError:
                 continue
-            return int(ctypes.cast(fn, ctypes.c_void_p).value or 0)
-    return 0
+            if hasattr(lib, "mj_step"):
+                return lib
+    return None
 
 
-MJ_STEP = _mj_step_address()
+def _addresses() -> tuple[int, int]:
+    """(address of mj_step, address of the mjcb_time variable); 0 for what is not found."""
+    lib = _library()
+    if lib is None:
+        return 0, 0
+    step = int(ctypes.cast(lib.mj_step, ctypes.c_void_p).value or 0)
+    try:
+        timer = ctypes.addressof(ctypes.c_void_p.in_dll(lib, "mjcb_time"))
+    except ValueError:
+        timer = 0
+    return step, timer
+
+
+MJ_STEP, MJCB_TIME = _addresses()
 
 
 @intrinsic
@@ -70,4 +91,21 @@ def step_native(typingctx, fn, model, data):
     return sig, codegen
 
 
-__all__ = ["MJ_STEP", "step_native"]
+@intrinsic
+def swap_word(typingctx, address, value):
+    """Store the integer `value` at `address` (a pointer-sized variable); return what was there."""
+    if not all(isinstance(a, types.Integer) for a in (address, value)):
+        return None
+    sig = types.int64(address, value)
+
+    def codegen(context, builder, signature, args):
+        word = ir.IntType(64)
+        ptr = builder.inttoptr(args[0], word.as_pointer())
+        old = builder.load(ptr)
+        builder.store(context.cast(builder, args[1], signature.args[1], types.int64), ptr)
+        return old
+
+    return sig, codegen
+
+
+__all__ = ["MJCB_TIME", "MJ_STEP", "step_native", "swap_word"]

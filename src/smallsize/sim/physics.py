@@ -8,8 +8,10 @@ right moment. The per-sub-step work is in ball_kernels.py (numba).
 Where MuJoCo's library can be found (mj_native.py), the whole loop runs compiled
 (ball_kernels.frame_substeps, called by the Simulator through frame_kernel.sim_frame), and for
 each frame the robots' hulls and the ball that cannot reach a wall within it skip MuJoCo's
-wall tests (ball_kernels.set_wall_filters): the same contacts, found in the same order, so the
-same run as the Python loop (`_python_substeps`, kept for when the library is not found).
+wall tests (ball_kernels.set_wall_filters), those that can touch nothing at all leave MuJoCo's
+broad phase for the frame (ball_kernels.isolate_bodies), and MuJoCo's profiling timer is off
+during the sub-steps: the same contacts, found in the same order, so the same run as the Python
+loop (`_python_substeps`, kept for when the library is not found).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 
 from smallsize.sim import ball_kernels as bk
 from smallsize.sim.ball_ground import BallGroundParams, rolling_spin
-from smallsize.sim.mj_native import MJ_STEP
+from smallsize.sim.mj_native import MJ_STEP, MJCB_TIME
 from smallsize.sim.truth import BallTouch, RobotCrash, TouchKind
 from smallsize.sim.world import (
     BALL_FAR_FILTER,
@@ -166,6 +168,7 @@ class Physics:
         idx[bk.IX_BALL_NEAR_TYPE], idx[bk.IX_BALL_NEAR_AFF] = BALL_FILTER
         idx[bk.IX_BALL_FAR_TYPE], idx[bk.IX_BALL_FAR_AFF] = BALL_FAR_FILTER
         idx[bk.IX_FACE_TYPE], idx[bk.IX_FACE_AFF] = FACE_FILTER
+        idx[bk.IX_TIME_CB] = MJCB_TIME
         self._idx = idx
         # MjModel's filter arrays (views, fixed for its lifetime), switched within each frame.
         self._filters = (

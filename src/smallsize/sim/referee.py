@@ -657,6 +657,8 @@ class AutoReferee:
         x = float(self._ball[0])
         if self._prev_ball is not None and float(self._prev_ball[0]) * x < 0.0:
             self._crossed_half = True
+        if not truth.touches:
+            return  # (most frames)
         for touch in sorted(truth.touches, key=lambda tc: tc.t):
             team = int(touch.team)
             if team not in TEAMS:

@@ -123,6 +123,9 @@ class Simulator:
             len(self.slots), self.realism.radio_latency, self.realism.radio_loss_prob, self.rng
         )
         self._index = {(s.team, s.robot_id): i for i, s in enumerate(self.slots)}
+        self._slot_by_team: dict[int, dict[int, int]] = {}  # team -> robot id -> slot
+        for (team, rid), i in self._index.items():
+            self._slot_by_team.setdefault(team, {})[rid] = i
         self._limits = np.array([limits_row(s.spec) for s in self.slots]).reshape(-1, 7)
         self.present = self.physics.present  # owned by the physics; read-only here
         self._setpoint = np.zeros((len(self.slots), 3))  # servo ramps, world vx, vy, omega
@@ -219,8 +222,9 @@ class Simulator:
     def step(self, commands: Mapping[int, Iterable[RobotCommand]] | None = None) -> StepResult:
         """Advance one vision frame with these commands; return what the frame produced."""
         slots, rows = self._pack_commands(commands)
+        state = None  # the state after the frame, where the compiled frame gives it
         if self.physics.native:
-            touches, crashes, dribbling = self._compiled_frame(slots, rows)
+            touches, crashes, dribbling, state = self._compiled_frame(slots, rows)
         else:
             self.radio.send(self.t, slots, rows)
             active, _ = self.radio.deliver(self.t)
@@ -244,7 +248,7 @@ class Simulator:
             )
         self.frame += 1
         self.t = self.frame * self.frame_dt
-        truth = self._make_truth(touches, crashes, dribbling)
+        truth = self._make_truth(touches, crashes, dribbling, state)
         ref_msg, events = None, []
         if self.referee is not None:
             update = self.referee.update(truth, trusted=True)
@@ -276,7 +280,7 @@ class Simulator:
         draws = radio.prepare_send(k) if k else _NO_DRAWS
         n0, t0 = radio._in_flight, ph.t
         q0, v0 = ph._qpos.copy(), ph._qvel.copy()
-        sent, radio._in_flight, touch, touch_speed, dribbling, ph.t = sim_frame(
+        sent, radio._in_flight, touch, touch_speed, dribbling, ph.t, state = sim_frame(
             self.t,
             slots,
             rows,
@@ -313,17 +317,33 @@ class Simulator:
         )
         radio.lost += k - (sent - n0)
         touches, crashes = ph.finish_frame(touch, touch_speed, t0, q0, v0)
-        return touches, crashes, dribbling
+        return touches, crashes, dribbling, state
 
     def _pack_commands(self, commands) -> tuple[np.ndarray, np.ndarray]:
         """Slots and command rows for this frame; bad commands are counted and dropped."""
         slots, rows = [], []
-        index, isfinite = self._index, math.isfinite
+        by_team, isfinite = self._slot_by_team, math.isfinite
         for team, cmds in (commands or {}).items():
+            ids = by_team.get(team)
             for cmd in cmds:
-                slot = index.get((team, cmd.robot_id))
+                if type(cmd) is RobotCommand:
+                    # A RobotCommand's fields straight from its __dict__: faster than getattr.
+                    d = cmd.__dict__
+                    slot = ids.get(d["robot_id"]) if ids is not None else None
+                    row = f, lf, a, k, ka, dr = (
+                        d["forward"],
+                        d["left"],
+                        d["angular"],
+                        d["kick_speed"],
+                        d["kick_angle_deg"],
+                        d["dribbler_rpm"],
+                    )
+                    finite = isfinite(f + lf + a + k + ka + dr)
+                else:
+                    slot = ids.get(cmd.robot_id) if ids is not None else None
+                    finite = slot is not None and isfinite(sum(row := _COMMAND_ROW(cmd)))
                 # RobotCommand.is_finite's test: any NaN or infinity makes the sum non-finite.
-                if slot is None or not isfinite(sum(row := _COMMAND_ROW(cmd))):
+                if slot is None or not finite:
                     # A command for a robot that does not exist, or with NaN: never applied.
                     self.rejected_commands += 1
                     log.debug("rejected command %r for team %s", cmd, team)
@@ -337,9 +357,13 @@ class Simulator:
     def truth(self) -> SimTruth:
         return self._last_truth
 
-    def _make_truth(self, touches, crashes, dribbling) -> SimTruth:
-        pos, heading, vel, omega = self.physics.robot_state()
-        bpos, bvel = self.physics.ball_state()
+    def _make_truth(self, touches, crashes, dribbling, state=None) -> SimTruth:
+        """The truth now; state: the compiled frame's copy of the state (read here if None)."""
+        if state is None:
+            pos, heading, vel, omega = self.physics.robot_state()
+            bpos, bvel = self.physics.ball_state()
+        else:
+            pos, heading, vel, omega, bpos, bvel = state
         return frozen_record(
             SimTruth,
             self.t,

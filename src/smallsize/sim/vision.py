@@ -4,11 +4,17 @@ Each camera sees the part of the field nearer to it than to the others, plus an 
 The ball is hidden from a camera when a robot stands in its line of sight; a ball in the air is
 reported where that camera's ray through it meets the ground, as SSL-Vision (which assumes the
 ball lies on the carpet) reports it. Noise and missed detections follow the realism preset.
+
+Randomness: drawn from the simulator's Generator every frame, in this order: robot misses
+(n, cams) uniforms when robots can be missed, the robots' x, y noise (cams, n, 2) and angle
+noise (cams, n) as one block of standard normals, ball misses (cams,) uniforms, ball noise
+(cams, 2) standard normals; each only when its figure is > 0 (the `perfect` preset draws
+nothing). The kernel scales the normals by the preset's sigmas, so the values are those of
+`rng.normal(0, sigma, shape)` drawn one after the other (the same stream, in fewer calls).
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -26,12 +32,10 @@ _PIXELS_PER_M = 100.0
 _NO_BALL = np.zeros((0, 4))
 
 
-@functools.lru_cache(maxsize=None, typed=True)  # typed: True and 1.0 apart
-def _constant(shape: tuple[int, ...], value: bool | float) -> np.ndarray:
-    """A read-only array of one value: no noise, or nothing missed, without a new array."""
-    a = np.full(shape, value, np.bool_ if isinstance(value, bool) else float)
-    a.flags.writeable = False
-    return a
+# Entries of the noise vector of _camera_kernel (a Realism's figures).
+POS_SIGMA, ANGLE_SIGMA, BALL_SIGMA, ROBOT_MISS, BALL_MISS = range(5)
+_EMPTY = np.zeros(0)
+_EMPTY.flags.writeable = False
 
 
 @dataclass(frozen=True)
@@ -59,12 +63,12 @@ def _camera_kernel(
     cams,
     robot_xy,
     robot_heading,
-    robot_keep,
-    noise_xy,
-    noise_a,
+    noise,
+    robot_u,
+    robot_z,
+    ball_u,
+    ball_z,
     ball,
-    ball_keep,
-    ball_noise,
     ball_present,
     overlap,
     robot_radius,
@@ -77,8 +81,14 @@ def _camera_kernel(
     """What every camera reports: robot rows (x_mm, y_mm, orientation, px, py) and ball rows
     (x_mm, y_mm, px, py), with masks of which are seen. A robot blocks the ball from a camera
     when the line of sight passes through its cylinder below its top; the ball is reported at
-    `ground_projection` of that camera."""
+    `ground_projection` of that camera. noise: sigmas and miss probabilities (POS_SIGMA ...
+    BALL_MISS); robot_u, robot_z, ball_u, ball_z: the frame's draws (VisionEmulator._draws),
+    empty where that figure is 0."""
     n_cam, n = cams.shape[0], robot_xy.shape[0]
+    pos_sigma, angle_sigma, ball_sigma = noise[POS_SIGMA], noise[ANGLE_SIGMA], noise[BALL_SIGMA]
+    robot_miss, ball_miss = noise[ROBOT_MISS], noise[BALL_MISS]
+    has_xy, has_a = robot_z.shape[0] > 0 and pos_sigma > 0, robot_z.shape[0] > 0 and angle_sigma > 0
+    a_off = n_cam * n * 2 if has_xy else 0
     robots = np.zeros((n_cam, n, 5))
     seen = np.zeros((n_cam, n), np.bool_)
     balls = np.zeros((n_cam, 4))
@@ -90,23 +100,29 @@ def _camera_kernel(
             best = min(best, d)
         for k in range(n_cam):
             d = math.hypot(robot_xy[i, 0] - cams[k, 0], robot_xy[i, 1] - cams[k, 1])
-            if d <= best + overlap and robot_keep[i, k]:
-                x = robot_xy[i, 0] + noise_xy[k, i, 0]
-                y = robot_xy[i, 1] + noise_xy[k, i, 1]
-                a = robot_heading[i] + noise_a[k, i]
-                seen[k, i] = True
-                robots[k, i, 0] = x * 1000.0
-                robots[k, i, 1] = y * 1000.0
-                robots[k, i, 2] = math.atan2(math.sin(a), math.cos(a))
-                robots[k, i, 3] = img_w / 2 + (x - cams[k, 0]) * ppm
-                robots[k, i, 4] = img_h / 2 - (y - cams[k, 1]) * ppm
+            if d > best + overlap or (robot_u.shape[0] > 0 and robot_u[i * n_cam + k] < robot_miss):
+                continue
+            # 0.0 + sigma * z: what rng.normal(0.0, sigma) gives for the standard normal z.
+            nx = ny = na = 0.0
+            if has_xy:
+                nx = 0.0 + pos_sigma * robot_z[(k * n + i) * 2]
+                ny = 0.0 + pos_sigma * robot_z[(k * n + i) * 2 + 1]
+            if has_a:
+                na = 0.0 + angle_sigma * robot_z[a_off + k * n + i]
+            x, y, a = robot_xy[i, 0] + nx, robot_xy[i, 1] + ny, robot_heading[i] + na
+            seen[k, i] = True
+            robots[k, i, 0] = x * 1000.0
+            robots[k, i, 1] = y * 1000.0
+            robots[k, i, 2] = math.atan2(math.sin(a), math.cos(a))
+            robots[k, i, 3] = img_w / 2 + (x - cams[k, 0]) * ppm
+            robots[k, i, 4] = img_h / 2 - (y - cams[k, 1]) * ppm
     if ball_present:
         best = 1e18
         for k in range(n_cam):
             best = min(best, math.hypot(ball[0] - cams[k, 0], ball[1] - cams[k, 1]))
         for k in range(n_cam):
             d = math.hypot(ball[0] - cams[k, 0], ball[1] - cams[k, 1])
-            if d > best + overlap or not ball_keep[k]:
+            if d > best + overlap or (ball_u.shape[0] > 0 and ball_u[k] < ball_miss):
                 continue
             cx, cy, cz = cams[k, 0], cams[k, 1], cams[k, 2]
             # Line of sight camera -> ball through each robot's cylinder.
@@ -132,8 +148,11 @@ def _camera_kernel(
             # Ground projection of the ray through the ball (the ball itself when on the carpet).
             height = cz - ball[2]
             scale = (cz - ball_radius) / height if height > 1e-6 else 1.0
-            x = cx + dx * scale + ball_noise[k, 0]
-            y = cy + dy * scale + ball_noise[k, 1]
+            nx = ny = 0.0
+            if ball_z.shape[0] > 0 and ball_sigma > 0:
+                nx, ny = 0.0 + ball_sigma * ball_z[2 * k], 0.0 + ball_sigma * ball_z[2 * k + 1]
+            x = cx + dx * scale + nx
+            y = cy + dy * scale + ny
             ball_seen[k] = True
             balls[k, 0], balls[k, 1] = x * 1000.0, y * 1000.0
             balls[k, 2] = img_w / 2 + (x - cx) * ppm
@@ -146,12 +165,12 @@ def _detect_and_encode(
     cams,
     robot_xy,
     robot_heading,
-    robot_keep,
-    noise_xy,
-    noise_a,
+    noise,
+    robot_u,
+    robot_z,
+    ball_u,
+    ball_z,
     ball,
-    ball_keep,
-    ball_noise,
     ball_present,
     scalars,
     cam_ids,
@@ -166,12 +185,12 @@ def _detect_and_encode(
         cams,
         robot_xy,
         robot_heading,
-        robot_keep,
-        noise_xy,
-        noise_a,
+        noise,
+        robot_u,
+        robot_z,
+        ball_u,
+        ball_z,
         ball,
-        ball_keep,
-        ball_noise,
         ball_present,
         scalars[0],
         scalars[1],
@@ -225,6 +244,11 @@ class VisionEmulator:
         self.frame_number = 0
         self._pending: deque[tuple[float, wrapper_pb2.SSL_WrapperPacket]] = deque()
         self._geometry = field.to_ssl()
+        # The kernels' noise vector and scalars, rebuilt when the realism or a size changes.
+        self._consts_key: tuple | None = None
+        self._noise = np.zeros(5)
+        self._scalar_row = np.zeros(10)
+        self._random = False  # does this realism draw anything
 
     def _visible(self, xy: np.ndarray) -> np.ndarray:
         """(k, cams) bool: which cameras see each point (nearest camera plus the overlap)."""
@@ -236,18 +260,15 @@ class VisionEmulator:
 
         Returns (robots (cams, n, 5), seen (cams, n), balls (cams, 4), ball_seen (cams,)).
         """
-        keep, noise_xy, noise_a, ball_keep, ball_noise = self._draws(len(robot_xy))
+        self._constants()
         r = self.realism
         return _camera_kernel(
             self.cam_pos,
             np.ascontiguousarray(robot_xy, float),
             np.ascontiguousarray(robot_heading, float),
-            keep,
-            noise_xy,
-            noise_a,
+            self._noise,
+            *self._draws(len(robot_xy)),
             np.ascontiguousarray(ball_pos, float),
-            ball_keep,
-            ball_noise,
             ball_present,
             r.camera_overlap,
             self.robot_radius,
@@ -258,10 +279,18 @@ class VisionEmulator:
             float(_IMAGE_H),
         )
 
-    def _scalars(self, t: float) -> np.ndarray:
-        """The scalars of _detect_and_encode for a capture at t."""
+    def _constants(self) -> None:
+        """Refresh the noise vector and the fixed scalars when the realism or a size changed."""
         r = self.realism
-        return np.array(
+        key = (r, self.robot_radius, self.robot_height, self.ball_radius)
+        if key == self._consts_key:
+            return
+        noise = np.zeros(5)
+        noise[POS_SIGMA], noise[ANGLE_SIGMA] = r.robot_pos_sigma, r.robot_angle_sigma
+        noise[BALL_SIGMA] = r.ball_pos_sigma
+        noise[ROBOT_MISS], noise[BALL_MISS] = r.robot_missing_prob, r.ball_missing_prob
+        self._noise, self._random = noise, bool(np.any(noise > 0))
+        self._scalar_row = np.array(
             (
                 r.camera_overlap,
                 self.robot_radius,
@@ -270,44 +299,36 @@ class VisionEmulator:
                 _PIXELS_PER_M,
                 float(_IMAGE_W),
                 float(_IMAGE_H),
-                t,
-                t + r.vision_processing,
+                0.0,  # capture time, set per frame
+                0.0,  # send time, set per frame
                 self.robot_height * 1000.0,
             )
         )
+        self._consts_key = key
 
-    def _draws(self, n: int):
-        """This frame's randomness for n robots: robot kept (n, cams), robot noise (cams, n, 2)
-        and (cams, n), ball kept (cams,), ball noise (cams, 2)."""
+    def _draws(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """This frame's randomness for n robots (see the module's doc): robot miss uniforms
+        (n * cams), robot normals (x, y block then angle block), ball miss uniforms (cams,),
+        ball normals (cams * 2); empty where that figure is 0."""
         r, rng = self.realism, self.rng
+        if not self._random:
+            return _EMPTY, _EMPTY, _EMPTY, _EMPTY
         n_cam = len(self.cam_ids)
-        # Draw the randomness here, with numpy's Generator, so a seed replays the same run.
-        keep = (
-            rng.random((n, n_cam)) >= r.robot_missing_prob
-            if r.robot_missing_prob > 0
-            else _constant((n, n_cam), True)
+        robot_u = rng.random(n * n_cam) if r.robot_missing_prob > 0 else _EMPTY
+        count = (n_cam * n * 2 if r.robot_pos_sigma > 0 else 0) + (
+            n_cam * n if r.robot_angle_sigma > 0 else 0
         )
-        noise_xy = (
-            rng.normal(0.0, r.robot_pos_sigma, (n_cam, n, 2))
-            if r.robot_pos_sigma > 0
-            else _constant((n_cam, n, 2), 0.0)
-        )
-        noise_a = (
-            rng.normal(0.0, r.robot_angle_sigma, (n_cam, n))
-            if r.robot_angle_sigma > 0
-            else _constant((n_cam, n), 0.0)
-        )
-        ball_keep = (
-            rng.random(n_cam) >= r.ball_missing_prob
-            if r.ball_missing_prob > 0
-            else _constant((n_cam,), True)
-        )
-        ball_noise = (
-            rng.normal(0.0, r.ball_pos_sigma, (n_cam, 2))
-            if r.ball_pos_sigma > 0
-            else _constant((n_cam, 2), 0.0)
-        )
-        return keep, noise_xy, noise_a, ball_keep, ball_noise
+        robot_z = rng.standard_normal(count) if count else _EMPTY
+        ball_u = rng.random(n_cam) if r.ball_missing_prob > 0 else _EMPTY
+        ball_z = rng.standard_normal(2 * n_cam) if r.ball_pos_sigma > 0 else _EMPTY
+        return robot_u, robot_z, ball_u, ball_z
+
+    def _scalars(self, t: float) -> np.ndarray:
+        """The scalars of _detect_and_encode for a capture at t (a reused array)."""
+        self._constants()
+        row = self._scalar_row
+        row[7], row[8] = t, t + self.realism.vision_processing
+        return row
 
     def capture(
         self,
@@ -339,19 +360,16 @@ class VisionEmulator:
         """Capture at t, queue with latency, return the packets due at t (capture order)."""
         self.frame_number += 1
         due_at = t + self.realism.vision_latency
-        keep, noise_xy, noise_a, ball_keep, ball_noise = self._draws(len(robot_xy))
+        scalars = self._scalars(t)
         buf, ends = _detect_and_encode(
             self.cam_pos,
             np.ascontiguousarray(robot_xy, float),
             np.ascontiguousarray(robot_heading, float),
-            keep,
-            noise_xy,
-            noise_a,
+            self._noise,
+            *self._draws(len(robot_xy)),
             np.ascontiguousarray(ball_pos, float),
-            ball_keep,
-            ball_noise,
             ball_present,
-            self._scalars(t),
+            scalars,
             self.cam_ids,
             self.frame_number,
             np.ascontiguousarray(robot_team, np.int64),

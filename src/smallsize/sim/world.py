@@ -28,6 +28,9 @@ WALL_HEIGHT = 0.2  # m, field boundary wall
 # MuJoCo's midphase (per-body bounding-volume trees) costs more than it prunes in this scene
 # (bodies of one or two geoms, a few walls); without it MuJoCo finds the same contacts in the
 # same order (it sorts midphase contacts to match the all-pairs order): only the speed changes.
+# No joint has a spring or a damper (the servos are actuators), so MuJoCo's passive springs and
+# dampers (and their velocity derivatives in the implicit integrator) are switched off too:
+# they only ever added zeros.
 _HULL_GROUP = 1
 _BALL_GROUP = 2
 _WALL_GROUP = 4
@@ -155,7 +158,7 @@ def build_mjcf(field: FieldGeometry, slots: list[RobotSlot], timestep: float) ->
     return f"""
 <mujoco model="smallsize_field">
   <option timestep="{timestep:.6f}" gravity="0 0 -9.81" integrator="implicitfast">
-    <flag midphase="disable"/>
+    <flag midphase="disable" spring="disable" damper="disable"/>
   </option>
   <size memory="8M"/>
   <asset>{meshes}</asset>

@@ -118,3 +118,38 @@ def test_robots_following_the_search_never_touch(seed):
         closest = min(closest, gaps.min() - 2 * R)
     assert closest > 0.0, f"robots touched (gap {closest:.4f} m)"
     assert math.isfinite(closest)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_an_evasion_does_not_run_to_the_ball_in_the_keep_out(seed):
+    # An opponent drives at our robot (no safe command left); the ball lies 0.7 m ahead, inside
+    # the rules' keep-out plus its approach zone. Without the keep-out the largest clearance
+    # speeds up toward the ball; with it the robot does not gain speed toward it.
+    pos, vel, desired = [[0.0, 0.0]], [[0.3, 0.0]], [[0.0, 0.0]]
+    others = ([[-0.21, 0.0]], [[1.0, 0.0]])
+    plain = _search(pos, vel, desired, others, rng=seed)
+    keep_out = (0.7, 0.0, 0.64, np.array([True]))
+    n = 1
+    kept = safety_search(
+        np.asarray(pos, float),
+        np.asarray(vel, float),
+        np.asarray(desired, float),
+        np.full(n, 6.0),
+        np.full(n, 6.0),
+        np.full(n, 2.5),
+        np.full(n, R),
+        np.arange(n),
+        np.asarray(others[0], float),
+        np.asarray(others[1], float),
+        np.full(1, R),
+        None,
+        DT,
+        np.random.default_rng(seed),
+        None,
+        keep_out,
+    )
+    assert plain.unsafe[0] and kept.unsafe[0]
+    assert plain.commands[0, 0] > 0.3  # the plain search runs toward the ball
+    assert kept.commands[0, 0] <= 0.3 + 1e-9
+    # The keep-out costs at most KEEP_OUT_PENALTY of clearance.
+    assert kept.clearance[0] >= plain.clearance[0] - 0.03 - 1e-9

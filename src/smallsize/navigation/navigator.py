@@ -117,6 +117,8 @@ class NavigationParams:
     setpoint_tolerance: float = 0.3
     angular_setpoint_tolerance: float = 1.0
     use_safety: bool = True  # run the dynamic safety search (off only for experiments)
+    # Beyond the rules' ball keep-out, kept by the safety search's evasive replacements.
+    safety_keep_out_margin: float = 0.05
 
 
 @dataclass(frozen=True)
@@ -415,6 +417,7 @@ class Navigator:
                 dt,
                 self.rng,
                 prm.safety,
+                _safety_keep_out(world, rules, active, lim.radius, prm),
             )
             desired = res.commands
             changed = [active[i][0].robot_id for i in np.flatnonzero(res.changed)]
@@ -458,6 +461,17 @@ class Navigator:
 def _free_of(obs: ObstacleSet, p: np.ndarray) -> np.ndarray:
     """(len(obs),) True for the obstacles that do not contain point p."""
     return obs.points_free(np.broadcast_to(p, (len(obs), 2)), np.eye(len(obs), dtype=bool))
+
+
+def _safety_keep_out(world, rules: NavigationRules, active, radius: float, prm):
+    """The rules' ball keep-out for the safety search (see safety_search), or None."""
+    if rules.ball_keepout is None:
+        return None
+    bx, by = float(world.ball.pos[0]), float(world.ball.pos[1])
+    if not (math.isfinite(bx) and math.isfinite(by)):
+        return None
+    applies = np.array([rules.binds(tg.robot_id) for tg, _ in active], dtype=bool)
+    return bx, by, rules.ball_keepout + radius + prm.safety_keep_out_margin, applies
 
 
 def _aim_point(path: np.ndarray, v_cap: float, a: float, corner_fraction: float):

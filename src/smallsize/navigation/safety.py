@@ -247,6 +247,31 @@ def _candidate_gaps(
     return out
 
 
+# m of clearance an unsafe robot gives up to stay out of the keep-out disc.
+KEEP_OUT_PENALTY = 0.03
+# m beyond the keep-out disc from where a replacement may not stop nearer the disc's centre:
+# an evasion gains speed toward the ball over several frames before it could cross.
+KEEP_OUT_APPROACH = 0.1
+
+
+def _stops_deeper_in(p, v, cand, brake, dt, keep_out) -> np.ndarray:
+    """(N,) whether each candidate command's stopping point lies in the keep-out disc (grown by
+    KEEP_OUT_APPROACH) and nearer its centre than braking now would stop (the frame's ramp,
+    then braking at `brake`)."""
+    cx, cy, r, _ = keep_out
+    sp = np.hypot(cand[:, 0], cand[:, 1])
+    stop = p + 0.5 * (v + cand) * dt + cand * (sp / (2.0 * brake))[:, None]
+    d_stop = np.hypot(stop[:, 0] - cx, stop[:, 1] - cy)
+    speed = math.hypot(v[0], v[1])
+    slow = max(speed - brake * dt, 0.0) / max(speed, 1e-12)  # braking's command, as a factor
+    vb = (v[0] * slow, v[1] * slow)
+    sb = speed * slow / (2.0 * brake)
+    bx = p[0] + 0.5 * (v[0] + vb[0]) * dt + vb[0] * sb
+    by = p[1] + 0.5 * (v[1] + vb[1]) * dt + vb[1] * sb
+    d_brake = math.hypot(bx - cx, by - cy)
+    return (d_stop < r + KEEP_OUT_APPROACH) & (d_stop < d_brake - 1e-3)
+
+
 def safety_search(
     pos: np.ndarray,
     vel: np.ndarray,
@@ -263,12 +288,17 @@ def safety_search(
     dt: float,
     rng: np.random.Generator,
     params: SafetyParams | None = None,
+    keep_out: tuple[float, float, float, np.ndarray] | None = None,
 ) -> SafetyResult:
     """Safe next-frame velocity commands for our n robots (all arrays in the world frame, SI).
 
     pos, vel, desired: (n, 2). accel, brake, v_max, radius: (n,) each robot's limits (brake is the
     full limit; `brake_fraction` of it is assumed). order: robot indices, highest priority first.
     others_*: (m, ...) robots predicted at constant velocity (opponents, robots not driven now).
+    keep_out: (x, y, r, applies (n,) bool), a disc the robots' centres must not enter by the
+    rules (the ball in STOP or at their free kick). Where a desired command is replaced, the
+    replacements that stop nearer its centre, near or inside it, are taken only if no other
+    will do: evading an opponent that drives at us must not carry us to the ball (a foul).
     """
     prm = params or SafetyParams()
     n = len(pos)
@@ -397,11 +427,19 @@ def safety_search(
             gc = clearance(i, cand, CX, CY)
             ok = gc >= 0.0
             changed[i] = True
+            enters = None
+            if keep_out is not None and keep_out[3][i]:
+                enters = _stops_deeper_in(pos[i], vel[i], cand, b[i], dt, keep_out)
             if ok.any():
                 dv = cand - desired[i]
-                j = int(np.argmin(np.where(ok, (dv * dv).sum(axis=1), np.inf)))
+                cost = (dv * dv).sum(axis=1)
+                if enters is not None and (ok & ~enters).any():
+                    ok &= ~enters
+                j = int(np.argmin(np.where(ok, cost, np.inf)))
             else:
-                j = int(np.argmax(gc))
+                # No safe command: the largest clearance, a little less for one into the disc.
+                score = gc if enters is None else np.where(enters, gc - KEEP_OUT_PENALTY, gc)
+                j = int(np.argmax(score))
                 unsafe[i] = True
             choice, gi = cand[j], gc[j]
         final[i] = choice

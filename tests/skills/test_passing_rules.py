@@ -61,15 +61,23 @@ def test_intents_cap_chips_at_the_rule_and_leave_the_kicker_limit_to_the_robot()
     assert make_intent((0.0, 0.0), 0.0, kick_speed=9.0, kick_angle_deg=30.0).kick_speed == 6.5
 
 
-def test_a_header_aims_with_the_teams_calibrated_face_model_when_there_is_one():
-    from smallsize.skills.one_touch_aim import SHARED_KEY, OneTouchParams, header_params
-    from smallsize.tactics.header import Header
+def test_a_header_aims_with_the_measured_airborne_face_not_the_flat_calibration():
+    """The team's one-touch calibration is of flat balls; a header meets an airborne one, so it
+    keeps the face measured for that (tactics/header.AIRBORNE_FACE), calibrated or not. A
+    one-touch class that asks for the calibrated face (calibrated_header) still gets it."""
+    from smallsize.skills.one_touch_aim import SHARED_KEY, OneTouchParams
+    from smallsize.tactics.header import AIRBORNE_FACE, Header
 
     w = world(ball=(1.0, 0.0), ours=[robot(1, (2.5, 0.8), heading=math.pi)])
-    plain = Header()
-    plain.step(ctx(w), w.our_robot(1))
-    assert plain.redirect.params.header_model == header_params()  # pure reflection
     fitted = OneTouchParams(beta=0.45, gamma=0.32)
-    h = Header()
-    h.step(ctx(w, shared={SHARED_KEY: fitted}), w.our_robot(1))
-    assert h.redirect.params.header_model == fitted
+    for shared in (None, {SHARED_KEY: fitted}):
+        h = Header()
+        h.step(ctx(w, shared=shared), w.our_robot(1))
+        assert h.redirect.params.header_model == AIRBORNE_FACE
+
+    class CalibratedHeader(Header):
+        calibrated_header = True
+
+    c = CalibratedHeader()
+    c.step(ctx(w, shared={SHARED_KEY: fitted}), w.our_robot(1))
+    assert c.redirect.params.header_model == fitted

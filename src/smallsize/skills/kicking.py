@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smallsize.evaluation.free_angle import aim_point, free_angle
+from smallsize.evaluation.free_angle import FreeAngle, _widest, aim_point, free_angle
 from smallsize.geom import FieldGeometry
 from smallsize.geom.field import BallModel
 from smallsize.perception.trajectory import GRAVITY, BallTrajectory
@@ -47,6 +47,11 @@ class KickParams:
     # (a goalie saved shots 0.25 m beside it from 1.4 m away in the simulator: ~1 m/s).
     reach_speed: float = 0.8  # m/s
     reaction: float = 0.05  # s before an opponent starts to move
+    # Narrowest gap goal_target aims at (rad): where the grown opponents leave less, their
+    # reach is scaled down until this much is open, so the target shrinks smoothly toward a
+    # closing gap instead of jumping to the widest gap past where they stand (2 <-> 6.7 deg
+    # frame to frame at the post made the delta-margin rule fire there).
+    min_window: float = math.radians(1.0)
 
 
 DEFAULT = KickParams()
@@ -90,19 +95,28 @@ def goal_posts(f: FieldGeometry, ours: bool = False, params: KickParams = DEFAUL
     return a + np.array([0.0, shrink]), b - np.array([0.0, shrink])
 
 
-def _shot_window(world, p, a, b, exclude_id, params, extra_exclude):
-    """(free angle past opponents grown by how far they get before the shot arrives, the
-    obstacle centres, the opponents' centres)."""
+def _shot_obstacles(world, p, exclude_id, params, extra_exclude):
+    """(obstacle centres, their radii, how far each gets before a shot from p passes it,
+    whether any is theirs)."""
     skip = {exclude_id, *extra_exclude}
     ours = [r.pos for r in world.ours if r.robot_id not in skip and np.all(np.isfinite(r.pos))]
     theirs = [r.pos for r in world.theirs if np.all(np.isfinite(r.pos))]
     obs = np.array(ours + theirs, float).reshape(-1, 2)
     radius = np.full(len(obs), ROBOT_RADIUS + BALL_RADIUS)
+    reach = np.zeros(len(obs))
     if theirs:
         d = np.hypot(*(obs[len(ours) :] - p).T)
-        reach = params.reach_speed * np.maximum(d / params.shot_speed - params.reaction, 0.0)
-        radius[len(ours) :] += reach
-    return free_angle(p, a, b, obs, radius, facing=(-1.0, 0.0)), obs, theirs
+        reach[len(ours) :] = params.reach_speed * np.maximum(
+            d / params.shot_speed - params.reaction, 0.0
+        )
+    return obs, radius, reach, bool(theirs)
+
+
+def _shot_window(world, p, a, b, exclude_id, params, extra_exclude):
+    """(free angle past opponents grown by how far they get before the shot arrives, the
+    obstacle centres, the opponents' centres)."""
+    obs, radius, reach, theirs = _shot_obstacles(world, p, exclude_id, params, extra_exclude)
+    return free_angle(p, a, b, obs, radius + reach, facing=(-1.0, 0.0)), obs, theirs
 
 
 def shot_window(
@@ -130,10 +144,27 @@ def goal_target(
     f = world.field
     a, b = goal_posts(f, False, params)
     p = np.asarray(from_xy, float)[:2]
-    fa, obs, theirs = _shot_window(world, p, a, b, exclude_id, params, extra_exclude)
-    if not fa.width > 0.0 and theirs:
-        # Every gap can be closed in time: still take the best gap past where they stand.
-        fa = free_angle(p, a, b, obs, ROBOT_RADIUS + BALL_RADIUS, facing=(-1.0, 0.0))
+    obs, radius, reach, theirs = _shot_obstacles(world, p, exclude_id, params, extra_exclude)
+    fa = free_angle(p, a, b, obs, radius + reach, facing=(-1.0, 0.0))
+    if not fa.width >= params.min_window and theirs:
+        # The gaps they can close leave less than min_window: take the widest gap at the
+        # largest share of their reach that leaves min_window open (bisection; at worst the
+        # gap past where they stand), so the target narrows smoothly as a gap closes.
+        # The compiled kernel directly: nine calls cost what one free_angle() call does.
+        args = (float(p[0]), float(p[1]), float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+        obs = np.ascontiguousarray(obs, float)
+        best = FreeAngle(*_widest(*args, -1.0, 0.0, obs, radius))
+        if best.width >= params.min_window:
+            lo, hi = 0.0, 1.0
+            for _ in range(8):
+                mid = 0.5 * (lo + hi)
+                trial = FreeAngle(*_widest(*args, -1.0, 0.0, obs, radius + mid * reach))
+                if trial.width >= params.min_window:
+                    lo, best = mid, trial
+                else:
+                    hi = mid
+        if best.width > fa.width:
+            fa = best
     if not fa.width > 0.0:
         centre = 0.5 * (a + b)
         ang = math.atan2(centre[1] - p[1], centre[0] - p[0])

@@ -68,6 +68,17 @@ class RedirectParams:
     reach: InterceptParams = field(default_factory=InterceptParams)
     model: OneTouchParams = field(default_factory=OneTouchParams)
     header_model: OneTouchParams = field(default_factory=header_params)
+    # A header's run-up (m): the robot waits this far behind its contact pose and drives
+    # through it as the ball comes, so the face meets the ball moving (the simulator's face
+    # keeps 0-0.5 of a ball's normal speed, so a face standing still sends it off at 1 m/s,
+    # scattered by tens of degrees). 0: wait at the contact pose (the paper's header).
+    header_runup: float = 0.0
+    header_run_time: float = 0.35  # s before the ball arrives that the run-up starts
+    header_overshoot: float = 0.35  # m past the contact pose the run-up aims (no braking)
+    header_latency: float = 0.055  # s the robot's motion lags its command (radio, servo)
+    # The face's speed at contact after the run-up, for the model's k (measured in the header
+    # bench: 0.8-1.5 m/s, mean 1.2, along the heading).
+    header_contact_speed: float = 1.2
 
 
 @dataclass(frozen=True)
@@ -100,7 +111,8 @@ def _candidates(traj, t_now: float, header: bool, height: float, horizon: float,
         hits = np.flatnonzero((z[:-1] > height) & (z[1:] <= height) & (vel[1:, 2] < 0))
         if hits.size == 0:
             return None
-        i = hits + 1
+        # The first flight only: after a bounce the ball comes down low and slow.
+        i = hits[:1] + 1
         return ts[i], pos[i], vel[i]
     t_end = min(t_now + horizon, float(traj.stop_time))
     ts = np.arange(t_now + dt, t_end, dt)
@@ -132,13 +144,24 @@ def _project(traj, anchor, t_now: float, p: RedirectParams):
     return origin + s * direction, float(t), v0
 
 
+def header_speed(p: RedirectParams) -> float:
+    """The face's speed (m/s) at a header's contact (0 without a run-up)."""
+    return p.header_contact_speed if p.header_runup > 0.0 else 0.0
+
+
+def header_push(p: RedirectParams) -> float:
+    """The model's k for a header: a face moving at u into the ball adds (1 + e) u to its
+    normal speed (e: the face's restitution, the model's gamma)."""
+    return (1.0 + p.header_model.gamma) * header_speed(p)
+
+
 def _solve(ball_point, v0, target_fn, p: RedirectParams, header: bool):
     """(heading solution, kicker speed) for redirecting v0 at ball_point toward the target."""
     g = np.asarray(target_fn(ball_point), float) - ball_point
     if float(np.hypot(*g)) < 1e-6:
         return None
     if header:
-        return solve_heading(v0, g, 0.0, p.header_model), 0.0
+        return solve_heading(v0, g, header_push(p), p.header_model), 0.0
     k, sol = kick_for_speed(v0, g, p.shot_speed, p.model, p.max_kick)
     return sol, k
 
@@ -212,6 +235,8 @@ def plan_contact(
     d = np.maximum(np.hypot(*(xy - robot.pos).T) - TOUCH, 0.0)
     t_need = _reach_time(d, p.reach)
     ok = (speed > p.min_ball_speed) & (t_need <= ts - t_now)
+    if header:
+        ok = speed > p.min_ball_speed  # one chance: tried even where the reach looks tight
     first = None
     for i in np.flatnonzero(ok)[:40]:
         plan = _make(xy[i], ts[i], vxy[i], target_fn, p, header)
@@ -240,6 +265,7 @@ class Redirect(Skill):
         self.plan: ContactPlan | None = None
         self.touched = False
         self.touch_t: float | None = None
+        self.running = False  # a header's run-up is on (the ball is due within run time)
 
     def _ball_gone(self, robot: RobotState, ball: BallView) -> bool:
         rel = ball.pos - robot.pos
@@ -322,10 +348,27 @@ class Redirect(Skill):
             near = ball.known and float(np.hypot(*(ball.pos - robot.pos))) < p.arm_distance
             kick = plan.kick_speed if (near and not self.header) else 0.0
             kick = guarded_kick(robot, ball, kick)  # once kicked, never again
+            goal = plan.robot_point
+            max_speed = None
+            if self.header and p.header_runup > 0.0 and not self.touched:
+                # Wait behind the contact pose; then drive through it at the speed that gets
+                # the face there when the ball is (closed loop: what is left over the time
+                # left, each frame).
+                rh = heading_vec(plan.heading)
+                eta = plan.t_ball - ctx.t
+                self.running = eta <= p.header_run_time
+                if self.running:
+                    left = float((plan.robot_point - robot.pos) @ rh)
+                    speed = left / max(eta - p.header_latency, 0.02)
+                    max_speed = min(max(speed, 0.3), 2.5)
+                    goal = plan.robot_point + p.header_overshoot * rh
+                else:
+                    goal = plan.robot_point - p.header_runup * rh
             return make_intent(
-                legal(plan.robot_point),
+                legal(goal),
                 plan.heading,
                 kick_speed=kick,
+                max_speed=max_speed,
                 label=f"{label}: {self.state}",
                 **common,
             )

@@ -41,7 +41,7 @@ from smallsize.skills.passing import (
     resolve_region,
 )
 from smallsize.skills.play_ball import BallTracker
-from smallsize.skills.redirect import Redirect, RedirectParams, RedirectState
+from smallsize.skills.redirect import Redirect, RedirectParams, RedirectState, header_push
 from smallsize.strategy.play import Region, TacticCall
 from smallsize.tactics.base import Intent, Status, Tactic, TacticContext
 from smallsize.tactics.shoot import heading_to_goal
@@ -87,6 +87,7 @@ class OneTouch(Tactic):
     name = "one_touch"
     is_active = True
     header = False
+    calibrated_header = True  # a header takes the team's calibrated model (ctx.shared)
     kind = "one_touch"
     TRANSITIONS = {
         S.WAITING: frozenset({S.REDIRECTING, S.TURN_SHOOT}),
@@ -122,6 +123,10 @@ class OneTouch(Tactic):
 
     # ----- where to shoot and to wait ------------------------------------------------------
 
+    def wait_back(self) -> float:
+        """How far (m) behind the pose that meets the ball the robot waits (a header's run-up)."""
+        return 0.0
+
     def shot_point(self, ctx: TacticContext, robot: RobotState, point) -> np.ndarray:
         return goal_target(
             ctx.world, point, exclude_id=robot.robot_id, params=self.params.aim
@@ -156,7 +161,8 @@ class OneTouch(Tactic):
         v0 = incoming * self.params.passing.one_touch_arrival
         try:
             if self.header:
-                sol = solve_heading(v0, g, 0.0, self.redirect.params.header_model)
+                rp = self.redirect.params
+                sol = solve_heading(v0, g, header_push(rp), rp.header_model)
             else:
                 sol = solve_heading(
                     v0, g, self.params.redirect.shot_speed, self.redirect.params.model
@@ -221,7 +227,7 @@ class OneTouch(Tactic):
         model = calibrated(ctx.shared, self.params.redirect.model)
         if not self.header and model != self.redirect.params.model:
             self.redirect.params = replace(self.redirect.params, model=model)
-        if self.header:
+        if self.header and self.calibrated_header:
             # A header does not kick: the face alone turns the ball. The paper aims it by pure
             # reflection; where the team has calibrated how its face reflects the ball (the
             # simulator's keeps about 0.3 of the normal part, not all), that model is used.
@@ -248,6 +254,7 @@ class OneTouch(Tactic):
                     ctx, robot, ball, face - TOUCH * unit(ball.pos - face)
                 )
                 pos = face - TOUCH * heading_vec(heading)
+            pos = pos - self.wait_back() * heading_vec(heading)
             self.link.offer(ctx, robot.robot_id, face, self.shot_point(ctx, robot, face))
             there = float(np.hypot(*(robot.pos - pos))) < self.params.ready_distance
             self.link.set_ready(ctx, robot.robot_id, there)

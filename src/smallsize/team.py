@@ -95,6 +95,44 @@ def _warm_kernels_once() -> None:
     obstacles = np.array([[1.0, 0.1], [2.0, -0.3]])
     free_angle((0.0, 0.0), (4.5, -0.5), (4.5, 0.5), obstacles, 0.09, (-1.0, 0.0))
     free_angle_widths(np.zeros((2, 2)), (4.5, -0.5), (4.5, 0.5), obstacles, 0.09, (-1.0, 0.0))
+    # The support planner (pass field, supporter views, choice, keep-clear factor): first
+    # needed when a play first positions for a pass, 20-40 ms in that frame otherwise. A
+    # throwaway planner on a small scene, with regions (the sub-grid's read-only points) and
+    # without; the team's own planner and its memory are untouched.
+    from smallsize.evaluation.supporters import SupportPlanner
+    from smallsize.skills.one_touch_aim import solve_heading
+    from smallsize.world.state import BallState, RobotState, WorldState
+
+    def robot(rid: int, x: float, y: float) -> RobotState:
+        return RobotState(rid, np.array([x, y]), 0.0, np.zeros(2), 0.0)
+
+    world = WorldState(
+        t=0.0,
+        field=FieldGeometry.division_b(),
+        ball=BallState(np.array([0.5, -1.0, 0.0215]), np.zeros(3)),
+        ours=(robot(0, -4.0, 0.0), robot(1, 0.4, -1.0), robot(3, 1.0, 1.5), robot(4, 2.5, -2.0)),
+        theirs=(robot(0, 4.0, 0.0), robot(1, 2.0, 1.0), robot(2, 1.5, -0.2)),
+    )
+    planner = SupportPlanner()
+    box = (0.0, -2.5, 3.5, 2.5)
+    planner.plan(
+        world,
+        (3, 4),
+        "any",
+        passer_id=1,
+        regions={3: box, 4: box},
+        keep_clear=[(4, (0.5, -1.0), (2.5, -2.0))],
+    )
+    planner.plan(world, (3, 4), "any", passer_id=1)
+    # One-touch aiming (first needed at the first redirect).
+    solve_heading((-2.0, 0.5), (1.0, 0.2), 3.0)
+    # The kick analysis' chip fit (first needed at the first kick).
+    from smallsize.perception.kick import fit_chip
+
+    tau = np.array([0.02, 0.04, 0.06])
+    cams = np.array([[0.0, 0.0, 4.0]] * 3)
+    ground = np.column_stack([0.5 + 2.0 * tau, np.zeros(3)])
+    fit_chip(tau, ground, cams, np.full(3, np.nan), np.array([0.5, 0.0]), 0.02, 0.003, 0.0215)
 
 
 def _freeze_gc_once() -> None:

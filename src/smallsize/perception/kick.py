@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import numba
 import numpy as np
 
 from smallsize.geom.field import BallModel, ChipModel
@@ -166,57 +167,65 @@ def fit_chip(
 
 def _refine_chip(params, tau, g, cam, mz, origin, origin_sigma, sigma, radius, prior, steps=6):
     """Gauss-Newton on the ground projection of the ballistic flight."""
+    # The same arithmetic, operation for operation, as the plain array form (the residuals
+    # and Jacobian built per iteration, stacked with the origin and prior rows): the
+    # loop-invariant parts (camera columns, heights, the constant rows) are made once, the
+    # measurement rows come from one compiled loop (`_chip_rows`) and the stacked system is
+    # filled in place; a kick analysis costs about half as much, with bit-identical results.
     n = len(tau)
     has_z = ~np.isnan(mz)
+    any_z = bool(has_z.any())
     half_g = 0.5 * GRAVITY * tau * tau
+    c0 = np.ascontiguousarray(cam[:, 0])
+    c1 = np.ascontiguousarray(cam[:, 1])
+    c2 = np.ascontiguousarray(cam[:, 2])
+    h = c2 - radius
+    g0 = np.ascontiguousarray(g[:, 0])
+    g1 = np.ascontiguousarray(g[:, 1])
+    idx = np.flatnonzero(has_z) if any_z else None
+    n_meas = 2 * n + (len(idx) if any_z else 0)
+    w = sigma / origin_sigma
+    systems: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # rows -> (j, r), constant rows set
     done = False
+    pz = np.empty(n)
     for it in range(steps + 1):
-        px = params[0] + params[2] * tau
-        py = params[1] + params[3] * tau
-        pz = radius + params[4] * tau - half_g
-        depth = np.maximum(cam[:, 2] - pz, 0.05)
-        s = (cam[:, 2] - radius) / depth
-        qx = cam[:, 0] + (px - cam[:, 0]) * s
-        qy = cam[:, 1] + (py - cam[:, 1]) * s
-        dz_x = (px - cam[:, 0]) * s / depth
-        dz_y = (py - cam[:, 1]) * s / depth
-        # a source that reports 3D: the point itself
-        if has_z.any():
-            qx = np.where(has_z, px, qx)
-            qy = np.where(has_z, py, qy)
-            s = np.where(has_z, 1.0, s)
-            dz_x = np.where(has_z, 0.0, dz_x)
-            dz_y = np.where(has_z, 0.0, dz_y)
-        jac = np.zeros((2 * n, 5))
-        jac[0::2, 0] = s
-        jac[0::2, 2] = s * tau
-        jac[0::2, 4] = dz_x * tau
-        jac[1::2, 1] = s
-        jac[1::2, 3] = s * tau
-        jac[1::2, 4] = dz_y * tau
-        res = np.empty(2 * n)
-        res[0::2] = g[:, 0] - qx
-        res[1::2] = g[:, 1] - qy
-        rows = [jac]
-        vals = [res]
-        if has_z.any():
-            idx = np.flatnonzero(has_z)
-            jz = np.zeros((len(idx), 5))
-            jz[:, 4] = tau[idx]
-            rows.append(jz)
-            vals.append(mz[idx] - pz[idx])
-        n_meas = sum(len(v) for v in vals)
-        w = sigma / origin_sigma
-        jp = np.zeros((2, 5))
-        jp[0, 0] = jp[1, 1] = w
-        rows.append(jp)
-        vals.append(w * (origin - params[:2]))
-        for row, value, sd in prior.rows(params) if prior is not None else ():
+        prior_rows = prior.rows(params) if prior is not None else ()
+        n_rows = n_meas + 2 + len(prior_rows)
+        system = systems.get(n_rows)
+        if system is None:
+            j = np.zeros((n_rows, 5))
+            if any_z:
+                j[2 * n : n_meas, 4] = tau[idx]
+            j[n_meas, 0] = j[n_meas + 1, 1] = w
+            system = systems[n_rows] = (j, np.empty(n_rows))
+        j, r = system
+        _chip_rows(
+            float(params[0]),
+            float(params[1]),
+            float(params[2]),
+            float(params[3]),
+            float(params[4]),
+            tau,
+            half_g,
+            c0,
+            c1,
+            c2,
+            h,
+            g0,
+            g1,
+            has_z,
+            float(radius),
+            j,
+            r,
+            pz,
+        )
+        if any_z:
+            r[2 * n : n_meas] = mz[idx] - pz[idx]
+        r[n_meas : n_meas + 2] = w * (origin - params[:2])
+        for m, (row, value, sd) in enumerate(prior_rows, start=n_meas + 2):
             k = sigma / sd
-            rows.append(k * row[None, :])
-            vals.append(np.array([k * (value - row @ params)]))
-        j = np.vstack(rows)
-        r = np.concatenate(vals)
+            j[m] = k * row
+            r[m] = k * (value - row @ params)
         if done or it == steps:
             break  # the residuals and the covariance at the final params
         step = _solve(j, r)
@@ -225,10 +234,52 @@ def _refine_chip(params, tau, g, cam, mz, origin, origin_sigma, sigma, radius, p
     meas = r[:n_meas]
     info = j.T @ j / (sigma * sigma)
     try:
-        cov = np.linalg.inv(info + 1e-12 * np.eye(5))
+        cov = _lin_inv(info + _RIDGE5)
     except np.linalg.LinAlgError:
         cov = np.full((5, 5), np.inf)
     return ChipFit(params, float(meas @ meas) / sigma**2, float(r @ r) / sigma**2, cov)
+
+
+@numba.njit(cache=True)
+def _chip_rows(p0, p1, p2, p3, p4, tau, half_g, c0, c1, c2, h, g0, g1, has_z, radius, j, r, pz):
+    """The measurement rows of one Gauss-Newton step of `_refine_chip`: j[:2n] (its zero
+    entries already set), r[:2n] and pz, element for element the same arithmetic as
+    the array form (px = x0 + vx tau, depth = max(C_z - pz, 0.05), ...)."""
+    for i in range(tau.shape[0]):
+        t = tau[i]
+        px = p0 + p2 * t
+        py = p1 + p3 * t
+        z = radius + p4 * t - half_g[i]
+        pz[i] = z
+        d = c2[i] - z
+        depth = d if (d >= 0.05 or d != d) else 0.05  # np.maximum (NaN stays NaN)
+        s = h[i] / depth
+        dxs = (px - c0[i]) * s
+        dys = (py - c1[i]) * s
+        qx = c0[i] + dxs
+        qy = c1[i] + dys
+        dz_x = dxs / depth
+        dz_y = dys / depth
+        if has_z[i]:  # a source that reports 3D: the point itself
+            qx = px
+            qy = py
+            s = 1.0
+            dz_x = 0.0
+            dz_y = 0.0
+        st = s * t
+        j[2 * i, 0] = s
+        j[2 * i, 2] = st
+        j[2 * i, 4] = dz_x * t
+        j[2 * i + 1, 1] = s
+        j[2 * i + 1, 3] = st
+        j[2 * i + 1, 4] = dz_y * t
+        r[2 * i] = g0[i] - qx
+        r[2 * i + 1] = g1[i] - qy
+
+
+_RIDGE5 = 1e-12 * np.eye(5)
+_RIDGE5.flags.writeable = False
+_RIDGES = {5: _RIDGE5, 4: 1e-12 * np.eye(4)}
 
 
 def _fit_chip(tau, g, cam, mz, origin, origin_sigma, sigma, radius):
@@ -337,10 +388,45 @@ def _decel_offset(tau: np.ndarray, v0: float, model: BallModel, sliding: bool) -
 def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     ata = a.T @ a
     atb = a.T @ b
+    ridge = _RIDGES.get(len(ata))
+    if ridge is None:
+        ridge = 1e-12 * np.eye(len(ata))
     try:
-        return np.linalg.solve(ata + 1e-12 * np.eye(len(ata)), atb)
+        return _lin_solve(ata + ridge, atb)
     except np.linalg.LinAlgError:
         return np.linalg.lstsq(a, b, rcond=None)[0]
+
+
+try:  # np.linalg.solve / inv on float64 without their argument checks (~5 us of ~10 a call)
+    from numpy.linalg import _umath_linalg
+    from numpy.linalg._linalg import _raise_linalgerror_singular
+
+    def _lin_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """np.linalg.solve(a, b) for a float64 (n, n) a and (n,) b: the same LAPACK call
+        under the same error state (a singular a raises LinAlgError)."""
+        with np.errstate(
+            call=_raise_linalgerror_singular,
+            invalid="call",
+            over="ignore",
+            divide="ignore",
+            under="ignore",
+        ):
+            return _umath_linalg.solve1(a, b, signature="dd->d")
+
+    def _lin_inv(a: np.ndarray) -> np.ndarray:
+        """np.linalg.inv(a) for a float64 (n, n) a (the same LAPACK call and error state)."""
+        with np.errstate(
+            call=_raise_linalgerror_singular,
+            invalid="call",
+            over="ignore",
+            divide="ignore",
+            under="ignore",
+        ):
+            return _umath_linalg.inv(a, signature="d->d")
+
+except ImportError:  # another numpy layout: the public functions
+    _lin_solve = np.linalg.solve
+    _lin_inv = np.linalg.inv
 
 
 def _heading_offset(wx: float, wy: float, heading: np.ndarray | None) -> float | None:

@@ -6,7 +6,9 @@
 step_ms_*: one Team.step (perception of the frame's packets through navigation) against the
 wall opponent in the embedded simulator with the realistic preset, one core; the simulator and
 the opponent are not timed. Targets: p99 <= 5 ms in Division B (6 v 6), <= 10 ms in A (11 v 11).
-match_wall_s: the default `smallsize match` (Division B, wall, 2 x 300 s); target < 180 s.
+match_wall_s: the default `smallsize match` (Division B, wall, 2 x 300 s); target < 180 s. It
+runs as `smallsize match` does: the scripted opponent in its own process where a second core is
+free (match_cores says how many the match used), our team in this one.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 
 from smallsize.geom import FieldGeometry
 from smallsize.sim.match import MatchConfig, run_match
+from smallsize.sim.opponent_process import processes_worth_it
 from smallsize.sim.opponents import make_opponent
 from smallsize.sim.simulator import Simulator
 from smallsize.sim.truth import BLUE, YELLOW
@@ -57,11 +60,13 @@ def main(argv: list[str]) -> dict[str, Any]:
             "step_ms_p50_div_a": round(float(np.percentile(a, 50)), 3),
             "step_ms_p99_div_a": round(float(np.percentile(a, 99)), 3),
         })
-        if not args.no_match:
-            match = run_match(MatchConfig())
-            result["match_wall_s"] = round(match.wall_seconds, 1)
-            result["match_score"] = match.summary["score"]
         result["cpu"] = cpu
+    if not args.no_match:  # unpinned: the opponent may take the second core, as in a match
+        match = run_match(MatchConfig())
+        result["match_wall_s"] = round(match.wall_seconds, 1)
+        result["match_sim_s"] = round(match.sim_seconds, 1)
+        result["match_score"] = match.summary["score"]
+        result["match_cores"] = 2 if processes_worth_it() else 1
     result["targets"] = {"step_ms_p99_div_b": 5, "step_ms_p99_div_a": 10, "match_wall_s": 180}
     return result
 

@@ -21,6 +21,7 @@ from smallsize.analysis.record import MatchRecorder
 from smallsize.geom import FieldGeometry
 from smallsize.io import debug_records
 from smallsize.io.logfile import LogWriter, MessageType
+from smallsize.sim.opponent_process import OpponentProcess, processes_worth_it
 from smallsize.sim.opponents import OPPONENTS, make_opponent
 from smallsize.sim.referee import RefereeConfig
 from smallsize.sim.simulator import Simulator
@@ -40,6 +41,9 @@ class MatchConfig:
     realism: str = "realistic"
     log_path: Path | None = None  # None: no log
     placement: str = "team"  # "team": teams place the ball; "auto": the referee does
+    # A scripted opponent in its own process, thinking while our team does (the same match,
+    # frame for frame); None: where a second core is free.
+    opponent_process: bool | None = None
 
     def field(self) -> FieldGeometry:
         if self.division not in ("A", "B"):
@@ -86,14 +90,17 @@ def run_match(
     )
     latency, vision_frames = match_latencies(sim)
     ours = Team(BLUE, field, config=latency, seed=config.seed)
-    theirs = (
-        # The scripted team sees the simulator's state as late as we see our vision.
-        make_opponent(
-            config.opponent, YELLOW, field, seed=config.seed + 1, perception_delay=vision_frames
-        )
-        if scripted
-        else Team(YELLOW, field, config=latency, seed=config.seed + 1)
+    in_process = scripted and (
+        processes_worth_it() if config.opponent_process is None else config.opponent_process
     )
+    # The scripted team sees the simulator's state as late as we see our vision.
+    opponent_args = (config.opponent, YELLOW, field, config.seed + 1, vision_frames)
+    if not scripted:
+        theirs = Team(YELLOW, field, config=latency, seed=config.seed + 1)
+    elif in_process:
+        theirs = OpponentProcess(*opponent_args)
+    else:
+        theirs = make_opponent(*opponent_args)
     recorder = MatchRecorder(field.half_length, field.half_width, field.goal_width)
     names = {BLUE: "smallsize", YELLOW: config.opponent}
     writer = LogWriter(config.log_path) if config.log_path else None
@@ -108,8 +115,12 @@ def run_match(
             out = sim.step(commands)
             frames += 1
             ref = out.referee
+            if in_process:
+                theirs.submit(out.truth, ref)  # it thinks while our team does
             team_out = ours.step(out.vision, ref)
-            if scripted:
+            if in_process:
+                their_cmds = theirs.result()
+            elif scripted:
                 their_cmds = theirs.step(out.truth, ref)
             else:
                 their_cmds = theirs.step(out.vision, ref).commands
@@ -145,6 +156,8 @@ def run_match(
     finally:
         if writer is not None:
             writer.close()
+        if in_process:
+            theirs.close()
     wall = time.perf_counter() - start
     summary = recorder.summary(names)
     summary["sim_seconds"] = round(sim.t, 1)

@@ -485,6 +485,9 @@ def _add_match_parser(commands) -> None:
     match.add_argument("--no-log", action="store_true", help="write no log file")
     match.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     match.add_argument("--quiet", action="store_true", help="no progress bar")
+    match.add_argument("--opponent-process", default="auto", choices=["auto", "on", "off"],
+                       help="run a scripted opponent in its own process (auto: where a second "
+                            "core is free; the match is the same either way)")
 
 
 def _cmd_match(args: argparse.Namespace) -> int:
@@ -497,7 +500,9 @@ def _cmd_match(args: argparse.Namespace) -> int:
         log_path.parent.mkdir(parents=True, exist_ok=True)
     config = MatchConfig(division=args.division, team_size=args.robots, half_s=args.half,
                          opponent=args.opponent, seed=args.seed, realism=args.realism,
-                         log_path=log_path, placement=args.placement)
+                         log_path=log_path, placement=args.placement,
+                         opponent_process={"auto": None, "on": True, "off": False}[
+                             args.opponent_process])
 
     def progress(fraction: float, stage: str, score: dict) -> None:
         bar = "#" * int(30 * fraction)

@@ -57,6 +57,24 @@ def test_their_free_kick_becomes_running_after_the_time_limit():
     assert g.update(ref(Cmd.DIRECT_FREE_BLUE, 1), np.zeros(2), 5.1).phase is Phase.RUNNING
 
 
+def test_their_free_kick_runs_when_the_referees_time_is_up_not_ours():
+    # A defender too close resets the kicker's time (rules): the referee's
+    # current_action_time_remaining says so; 10 s counted from the command do not.
+    g = GameStateTracker(YELLOW, division="B")
+
+    def at(t, remaining):
+        msg = ref(Cmd.DIRECT_FREE_BLUE, 1)
+        msg.current_action_time_remaining = int(remaining * 1e6)
+        return g.update(msg, np.zeros(2), t)
+
+    assert at(0.0, 10.0).is_(Phase.FREE_KICK, ours=False)
+    assert at(3.0, 7.0).phase is Phase.FREE_KICK
+    assert at(3.1, 10.0).phase is Phase.FREE_KICK  # reset at 3.1 s
+    assert at(10.5, 2.6).phase is Phase.FREE_KICK  # past 10 s from the command, not over
+    assert at(13.0, 0.1).phase is Phase.FREE_KICK
+    assert at(13.2, -0.1).phase is Phase.RUNNING
+
+
 def test_their_free_kick_is_in_play_only_once_the_ball_clearly_moved():
     # A nudge or vision noise of a few cm at their free kick must not send us at the ball
     # (too close to the kick point); our own free kick is in play after the rules' 0.05 m.

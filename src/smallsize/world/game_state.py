@@ -7,8 +7,10 @@ It follows ../shared/reference/ssl-rules.md §3:
 - HALT: nothing moves. STOP: < 1.5 m/s, 0.5 m from the ball, 0.2 m from their defense area.
 - PREPARE_KICKOFF_X / PREPARE_PENALTY_X: positions for the restart; X's kicker may approach.
 - NORMAL_START after a prepare: X's kicker may play; the ball is in play once it moved 0.05 m
-  (or 10 s passed). DIRECT_FREE_X likewise (5 s in Division A, 10 s in B). At their restart
-  we count it in play only after 0.15 m (BALL_MOVED_THEIR_RESTART).
+  (or 10 s passed). DIRECT_FREE_X likewise (5 s in Division A, 10 s in B). The time is the
+  referee's `current_action_time_remaining` (in play below zero) where the message has it, as
+  the rules reset it when a defender comes too close; else counted from the command. At their
+  restart we count it in play only after 0.15 m (BALL_MOVED_THEIR_RESTART).
   INDIRECT_FREE_X is treated as DIRECT_FREE_X (deprecated).
 - FORCE_START: the ball is in play at once. BALL_PLACEMENT_X: X places the ball at the
   designated position; the other team keeps 0.5 m from the ball-target stadium.
@@ -167,7 +169,12 @@ class GameStateTracker:
             self._counter = referee.command_counter
         phase, ours = self._phase_of(command)
         ball_xy = None if ball is None else np.asarray(ball, float)[:2]
-        in_play = self._ball_in_play(phase, ball_xy, t, ours)
+        remaining = (
+            referee.current_action_time_remaining / 1e6
+            if referee.HasField("current_action_time_remaining")
+            else None
+        )
+        in_play = self._ball_in_play(phase, ball_xy, t, ours, remaining)
         if phase in (Phase.KICKOFF, Phase.FREE_KICK, Phase.PENALTY) and in_play:
             phase, ours = Phase.RUNNING, None
         we_positive = None
@@ -243,7 +250,12 @@ class GameStateTracker:
         return Phase.STOP, None
 
     def _ball_in_play(
-        self, phase: Phase, ball: np.ndarray | None, t: float, ours: bool | None
+        self,
+        phase: Phase,
+        ball: np.ndarray | None,
+        t: float,
+        ours: bool | None,
+        remaining: float | None = None,
     ) -> bool:
         if phase is Phase.RUNNING:
             return True
@@ -258,7 +270,19 @@ class GameStateTracker:
                 moved = BALL_MOVED_THEIR_RESTART if ours is False else BALL_MOVED_IN_PLAY
                 if np.hypot(*(ball - self._ball_at_command)) >= moved:
                     self._in_play = True
-        limit = self.free_kick_in_play_after if phase is Phase.FREE_KICK else KICKOFF_IN_PLAY_AFTER
-        if phase is not Phase.PENALTY and t - self._command_t >= limit:
-            self._in_play = True
+        if phase is not Phase.PENALTY:
+            if remaining is not None:
+                # The referee's own clock: below zero the restart is running. It restarts
+                # when a defender comes too close (the rules reset the kicker's time), which a
+                # count from the command cannot know: we went for their ball 3 s early.
+                if remaining < 0.0:
+                    self._in_play = True
+            else:
+                limit = (
+                    self.free_kick_in_play_after
+                    if phase is Phase.FREE_KICK
+                    else KICKOFF_IN_PLAY_AFTER
+                )
+                if t - self._command_t >= limit:
+                    self._in_play = True
         return self._in_play

@@ -146,7 +146,16 @@ def test_a_match_gives_the_scripted_opponent_its_vision_latency_in_frames(
         raise _Made  # stop before the match is played
 
     monkeypatch.setattr(match_mod, "make_opponent", fake)
-    cfg = match_mod.MatchConfig(opponent="naive", realism=realism, half_s=1.0, team_size=2)
-    with pytest.raises(_Made):
-        match_mod.run_match(cfg)
-    assert made == {"kind": "naive", "color": YELLOW, "perception_delay": frames}
+    monkeypatch.setattr(match_mod, "OpponentProcess", fake)  # the same arguments in a process
+    for in_process in (False, True):
+        made.clear()
+        cfg = match_mod.MatchConfig(
+            opponent="naive",
+            realism=realism,
+            half_s=1.0,
+            team_size=2,
+            opponent_process=in_process,
+        )
+        with pytest.raises(_Made):
+            match_mod.run_match(cfg)
+        assert made == {"kind": "naive", "color": YELLOW, "perception_delay": frames}

@@ -7,6 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from smallsize.geom import angle_diff, angle_of, normalize_angle
+from smallsize.geom.angles import wrap_angle
 
 finite = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False)
 
@@ -80,3 +81,21 @@ def test_angle_of():
     np.testing.assert_allclose(
         angle_of(np.array([[1.0, 1.0], [0.0, -1.0]])), [math.pi / 4, -math.pi / 2]
     )
+
+
+def test_wrap_angle_is_normalize_angle_bit_for_bit():
+    rng = np.random.default_rng(0)
+    values = list(rng.uniform(-50.0, 50.0, 2000)) + [
+        math.pi,
+        -math.pi,
+        math.nextafter(math.pi, 4.0),
+        math.nextafter(-math.pi, -4.0),
+        3 * math.pi,
+        -3 * math.pi,
+        -1e-20,
+        0.0,
+        1e9,
+    ]
+    for v in values:
+        assert wrap_angle(float(v)) == float(normalize_angle(float(v))), v
+    assert math.isnan(wrap_angle(math.nan)) and math.isnan(wrap_angle(math.inf))

@@ -7,7 +7,7 @@ from typing import overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["angle_diff", "angle_of", "normalize_angle"]
+__all__ = ["angle_diff", "angle_of", "normalize_angle", "wrap_angle"]
 
 _TWO_PI = 2.0 * np.pi
 
@@ -32,6 +32,15 @@ def normalize_angle(a: ArrayLike) -> float | NDArray[np.float64]:
     if out.ndim == 0 and not isinstance(a, np.ndarray):
         return float(out)
     return out
+
+
+def wrap_angle(a: float) -> float:
+    """normalize_angle for one float, bit for bit (the same formula: Python's % and np.mod
+    agree), without the array round trip; for per-robot loops in the hot path."""
+    if -np.pi < a <= np.pi:
+        return a
+    wrapped = np.pi - (np.pi - a) % _TWO_PI
+    return np.pi if wrapped <= -np.pi else wrapped
 
 
 @overload

@@ -8,9 +8,14 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 
+import numpy as np
+
+from smallsize.geom.angles import wrap_angle
 from smallsize.sim.simulator import Simulator, StepResult
+from smallsize.world.state import BallState, RobotState, WorldState
 
 Commands = Callable[[int], Mapping | None]
 
@@ -56,25 +61,21 @@ def always(
 
 def world_from_truth(
     truth, field, our_color: int, we_defend_positive_x: bool = False, ball_trajectory=None
-):
+) -> WorldState:
     """A perfect WorldState from the simulator's exact state, team-normalized for our_color.
 
-    For tactic and navigation tests only: matches run on perception, never on ground truth.
+    For tactic and navigation tests and the scripted opponents: our team runs on perception,
+    never on ground truth.
     """
-    import numpy as np
-
-    from smallsize.geom import normalize_angle
-    from smallsize.world.state import BallState, RobotState, WorldState
-
     flip = -1.0 if we_defend_positive_x else 1.0
-    robots = {True: [], False: []}
+    turn = math.pi if flip < 0 else 0.0
+    robots: dict[bool, list] = {True: [], False: []}
     for i in np.flatnonzero(truth.robot_present):
-        heading = float(truth.robot_heading[i]) + (np.pi if flip < 0 else 0.0)
         robots[bool(truth.robot_team[i] == our_color)].append(
             RobotState(
                 robot_id=int(truth.robot_id[i]),
                 pos=truth.robot_pos[i] * flip,
-                heading=float(normalize_angle(heading)),
+                heading=wrap_angle(float(truth.robot_heading[i]) + turn),
                 vel=truth.robot_vel[i] * flip,
                 omega=float(truth.robot_omega[i]),
                 last_seen=truth.t,

@@ -24,6 +24,7 @@ import numpy as np
 
 from smallsize.navigation.game_rules import navigation_rules
 from smallsize.navigation.navigator import Navigator
+from smallsize.sim.scenario import world_from_truth
 from smallsize.strategy import parse_play
 from smallsize.strategy.play import TacticCall
 from smallsize.tactics import registry
@@ -31,56 +32,10 @@ from smallsize.tactics.actuation import actuate, nav_target, step_tactic
 from smallsize.tactics.base import Intent, TacticContext
 from smallsize.world.command import RobotCommand
 from smallsize.world.game_state import GameStateTracker, Phase
-from smallsize.world.state import BallState, RobotState, WorldState
 
 log = logging.getLogger(__name__)
 
 OPPONENTS = ("naive", "wall")
-
-
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
-
-
-def _wrap(a: float) -> float:
-    """geom.normalize_angle for one float, bit for bit (the same formula on floats: Python's
-    % and np.mod agree), without its array round trip (~7 % of the opponent's frame)."""
-    if -_PI < a <= _PI:
-        return a
-    wrapped = _PI - (_PI - a) % _TWO_PI
-    return _PI if wrapped <= -_PI else wrapped
-
-
-def world_from_truth(truth, field, our_color: int, we_defend_positive_x: bool) -> WorldState:
-    """sim.scenario.world_from_truth (the same WorldState, value for value), cheaper."""
-    flip = -1.0 if we_defend_positive_x else 1.0
-    turn = _PI if flip < 0 else 0.0
-    robots: dict[bool, list] = {True: [], False: []}
-    for i in np.flatnonzero(truth.robot_present):
-        robots[bool(truth.robot_team[i] == our_color)].append(
-            RobotState(
-                robot_id=int(truth.robot_id[i]),
-                pos=truth.robot_pos[i] * flip,
-                heading=_wrap(float(truth.robot_heading[i]) + turn),
-                vel=truth.robot_vel[i] * flip,
-                omega=float(truth.robot_omega[i]),
-                last_seen=truth.t,
-            )
-        )
-    scale = np.array([flip, flip, 1.0])
-    ball = BallState(
-        pos=truth.ball_pos * scale,
-        vel=truth.ball_vel * scale,
-        chipped=bool(truth.ball_pos[2] > 0.03),
-        last_seen=truth.t,
-    )
-    return WorldState(
-        t=truth.t,
-        field=field,
-        ball=ball,
-        ours=tuple(robots[True]),
-        theirs=tuple(robots[False]),
-    )
 
 
 @functools.cache

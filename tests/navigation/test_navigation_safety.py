@@ -13,7 +13,7 @@ DT = 1 / 60
 R = 0.09
 
 
-def _search(pos, vel, desired, others=((), ()), static=None, order=None, rng=0):
+def _search(pos, vel, desired, others=((), ()), static=None, order=None, rng=0, keep_out=None):
     n = len(pos)
     opos, ovel = (np.asarray(o, float).reshape(-1, 2) for o in others)
     return safety_search(
@@ -31,6 +31,8 @@ def _search(pos, vel, desired, others=((), ()), static=None, order=None, rng=0):
         static,
         DT,
         np.random.default_rng(rng),
+        None,
+        keep_out,
     )
 
 
@@ -128,26 +130,7 @@ def test_an_evasion_does_not_run_to_the_ball_in_the_keep_out(seed):
     pos, vel, desired = [[0.0, 0.0]], [[0.3, 0.0]], [[0.0, 0.0]]
     others = ([[-0.21, 0.0]], [[1.0, 0.0]])
     plain = _search(pos, vel, desired, others, rng=seed)
-    keep_out = (0.7, 0.0, 0.64, np.array([True]))
-    n = 1
-    kept = safety_search(
-        np.asarray(pos, float),
-        np.asarray(vel, float),
-        np.asarray(desired, float),
-        np.full(n, 6.0),
-        np.full(n, 6.0),
-        np.full(n, 2.5),
-        np.full(n, R),
-        np.arange(n),
-        np.asarray(others[0], float),
-        np.asarray(others[1], float),
-        np.full(1, R),
-        None,
-        DT,
-        np.random.default_rng(seed),
-        None,
-        keep_out,
-    )
+    kept = _search(pos, vel, desired, others, rng=seed, keep_out=(0.7, 0.0, 0.64, np.array([True])))
     assert plain.unsafe[0] and kept.unsafe[0]
     assert plain.commands[0, 0] > 0.3  # the plain search runs toward the ball
     assert kept.commands[0, 0] <= 0.3 + 1e-9

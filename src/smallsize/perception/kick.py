@@ -401,27 +401,24 @@ try:  # np.linalg.solve / inv on float64 without their argument checks (~5 us of
     from numpy.linalg import _umath_linalg
     from numpy.linalg._linalg import _raise_linalgerror_singular
 
+    # np.linalg's own error state: a singular matrix raises LinAlgError.
+    _LINALG_ERRORS = dict(
+        call=_raise_linalgerror_singular,
+        invalid="call",
+        over="ignore",
+        divide="ignore",
+        under="ignore",
+    )
+
     def _lin_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """np.linalg.solve(a, b) for a float64 (n, n) a and (n,) b: the same LAPACK call
         under the same error state (a singular a raises LinAlgError)."""
-        with np.errstate(
-            call=_raise_linalgerror_singular,
-            invalid="call",
-            over="ignore",
-            divide="ignore",
-            under="ignore",
-        ):
+        with np.errstate(**_LINALG_ERRORS):
             return _umath_linalg.solve1(a, b, signature="dd->d")
 
     def _lin_inv(a: np.ndarray) -> np.ndarray:
         """np.linalg.inv(a) for a float64 (n, n) a (the same LAPACK call and error state)."""
-        with np.errstate(
-            call=_raise_linalgerror_singular,
-            invalid="call",
-            over="ignore",
-            divide="ignore",
-            under="ignore",
-        ):
+        with np.errstate(**_LINALG_ERRORS):
             return _umath_linalg.inv(a, signature="d->d")
 
 except ImportError:  # another numpy layout: the public functions

@@ -96,6 +96,12 @@ def _widest_many(points, ax, ay, bx, by, fx, fy, obs, radius):
     return out
 
 
+# The compiled kernel itself, for a caller that already holds float64 contiguous obstacles and
+# calls it in a loop (skills/kicking.goal_target's bisection): free_angle without its argument
+# conversion. Returns the (lo, hi) of FreeAngle.
+widest_interval = _widest
+
+
 def _obstacles(obstacles, radius) -> tuple[np.ndarray, np.ndarray]:
     obs = np.ascontiguousarray(np.asarray(obstacles, float).reshape(-1, 2))
     rad = np.broadcast_to(np.asarray(radius, float), (len(obs),)).astype(float)

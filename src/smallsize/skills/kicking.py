@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smallsize.evaluation.free_angle import FreeAngle, _widest, aim_point, free_angle
+from smallsize.evaluation.free_angle import FreeAngle, aim_point, free_angle, widest_interval
 from smallsize.geom import FieldGeometry
 from smallsize.geom.field import BallModel
 from smallsize.perception.trajectory import GRAVITY, BallTrajectory
@@ -153,12 +153,12 @@ def goal_target(
         # The compiled kernel directly: nine calls cost what one free_angle() call does.
         args = (float(p[0]), float(p[1]), float(a[0]), float(a[1]), float(b[0]), float(b[1]))
         obs = np.ascontiguousarray(obs, float)
-        best = FreeAngle(*_widest(*args, -1.0, 0.0, obs, radius))
+        best = FreeAngle(*widest_interval(*args, -1.0, 0.0, obs, radius))
         if best.width >= params.min_window:
             lo, hi = 0.0, 1.0
             for _ in range(8):
                 mid = 0.5 * (lo + hi)
-                trial = FreeAngle(*_widest(*args, -1.0, 0.0, obs, radius + mid * reach))
+                trial = FreeAngle(*widest_interval(*args, -1.0, 0.0, obs, radius + mid * reach))
                 if trial.width >= params.min_window:
                     lo, best = mid, trial
                 else:

@@ -801,13 +801,7 @@ class AutoReferee:
 
     def _go(self, min_time: float, ready: bool = True) -> bool:
         """May the next waiting step happen now?"""
-        if self._manual:
-            self._manual = False
-            return True
-        if not self.config.auto_continue:
-            return False
-        elapsed = self._t - self._command_t
-        return elapsed >= min_time and (ready or elapsed >= self.config.max_prepare_wait_s)
+        return self._go_when(min_time, lambda _truth: ready, None)
 
     def _flow_stop(self, truth: SimTruth) -> None:
         r = self._pending
